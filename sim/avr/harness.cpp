@@ -73,6 +73,7 @@ struct Options {
   bool strict_level_int = false;
   double duration_s = 0;
   std::string profile;  // prefix of the flat cycle profiles (PREFIX.<role>.prof)
+  std::string profile_span;  // "" = every cycle; else one marker span's own cycles
 };
 
 void usage(FILE* f) {
@@ -95,7 +96,9 @@ void usage(FILE* f) {
           "  --exit-on-close         exit when a TCP client disconnects\n"
           "  --strict-level-int      keep simavr's per-cycle re-check of low INTn pins (slow)\n"
           "  --profile PREFIX        write PREFIX.<role>.prof, cycles per program address (also from\n"
-          "                          $SYNHAND_SIMAVR_PROFILE); tools/profile_avr.py sums them per function\n");
+          "                          $SYNHAND_SIMAVR_PROFILE); tools/profile_avr.py sums them per function\n"
+          "  --profile-span SPAN     profile only inside one span of a marker image, ISRs excluded: tick,\n"
+          "                          telemetry or poll (also from $SYNHAND_SIMAVR_PROFILE_SPAN)\n");
 }
 
 bool parse(int argc, char** argv, Options* o) {
@@ -129,6 +132,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--exit-on-close") o->exit_on_close = true;
     else if (a == "--strict-level-int") o->strict_level_int = true;
     else if (a == "--profile") o->profile = val("--profile");
+    else if (a == "--profile-span") o->profile_span = val("--profile-span");
     else if (a == "-h" || a == "--help") {
       usage(stdout);
       exit(0);
@@ -169,6 +173,7 @@ class Harness {
       bo.eeprom_write_us = o_.eeprom_write_us;
       bo.strict_level_int = o_.strict_level_int;
       if (!o_.profile.empty()) bo.profile_path = o_.profile + "." + maps[i]->name + ".prof";
+      if (!o_.profile_span.empty()) bo.profile_span = synhand::simavr::MarkerStats::span_by_name(o_.profile_span);
       bo.seed = cfg.seed;
       board_[i].reset(new McuBoard(*maps[i], world_.get(), bo));
       if (!board_[i]->load(&err)) {
@@ -478,6 +483,11 @@ int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, &o)) return 2;
   if (o.profile.empty() && getenv("SYNHAND_SIMAVR_PROFILE")) o.profile = getenv("SYNHAND_SIMAVR_PROFILE");
+  if (o.profile_span.empty() && getenv("SYNHAND_SIMAVR_PROFILE_SPAN")) o.profile_span = getenv("SYNHAND_SIMAVR_PROFILE_SPAN");
+  if (!o.profile_span.empty() && synhand::simavr::MarkerStats::span_by_name(o.profile_span) < 0) {
+    fprintf(stderr, "synhand-simavr: --profile-span: unknown span '%s' (tick, telemetry, poll)\n", o.profile_span.c_str());
+    return 2;
+  }
   Harness h(o);
   if (!h.start()) return 1;
   // Installed after simavr is set up, which installs handlers of its own for some of these.

@@ -50,6 +50,18 @@ const char* MarkerStats::span_name(int s) {
 
 MarkerStats::MarkerStats() { reset(0); }
 
+bool MarkerStats::in_isr() const {
+  for (int s = 0; s < kSpans; ++s)
+    if (kPairs[s].isr && open_[s].open) return true;
+  return false;
+}
+
+int MarkerStats::span_by_name(const std::string& name) {
+  for (int s = 0; s < kSpans; ++s)
+    if (name == span_name(s)) return s;
+  return -1;
+}
+
 void MarkerStats::reset(uint64_t now_cycle) {
   for (int s = 0; s < kSpans; ++s) {
     spans_[s] = SpanStats();

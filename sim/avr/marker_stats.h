@@ -27,6 +27,7 @@ class MarkerStats {
  public:
   enum Span { POLL, TICK, TELEMETRY, UART_RX, UART_TX, ENCODER, ADC, kSpans };
   static const char* span_name(int s);
+  static int span_by_name(const std::string& name);  // -1 when unknown
 
   MarkerStats();
   void reset(uint64_t now_cycle);
@@ -41,6 +42,9 @@ class MarkerStats {
   uint64_t unknown_marks() const { return unknown_; }
   const SpanStats& span(int s) const { return spans_[s]; }
   uint64_t since_cycle() const { return since_; }
+  // Whether a span is open now, and whether any ISR span is (for a profile of one span's own cycles).
+  bool is_open(int s) const { return s >= 0 && s < kSpans && open_[s].open; }
+  bool in_isr() const;
 
   // JSON object body (no braces), cycles and derived fractions over [since, now].
   void write_json(FILE* f, uint64_t now_cycle, double f_cpu) const;

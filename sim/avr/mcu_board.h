@@ -35,6 +35,7 @@ struct BoardOptions {
   uint32_t eeprom_write_us = 3300;  // 0 = simavr's instant writes
   bool strict_level_int = false;    // keep simavr's per-cycle low-level re-check of INTn
   std::string profile_path;         // "" = off; else a flat cycle profile by program address at exit
+  int profile_span = -1;            // a MarkerStats span: profile only inside it, ISRs excluded (-1 = all)
   uint64_t seed = 1;
 };
 
