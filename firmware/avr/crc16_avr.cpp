@@ -6,14 +6,31 @@
 #include <util/crc16.h>
 
 #include "core/crc16.h"
+#include "core/link/cobs.h"
 
 namespace synhand {
 
 uint16_t crc16_update(uint16_t crc, uint8_t data) { return _crc_xmodem_update(crc, data); }
 
-uint16_t crc16(const uint8_t* data, uint16_t n, uint16_t crc) {
-  for (uint16_t i = 0; i < n; ++i) crc = _crc_xmodem_update(crc, data[i]);
+// flatten: the step is inlined into the loop (without it LTO keeps one out-of-line copy and
+// every byte the board sends pays a call and a return, ~14 cycles).
+__attribute__((flatten)) uint16_t crc16(const uint8_t* data, uint16_t n, uint16_t crc) {
+  const uint8_t* const end = data + n;
+  while (data != end) crc = _crc_xmodem_update(crc, *data++);
   return crc;
+}
+
+__attribute__((flatten)) uint16_t crc16_cobs_encode(const uint8_t* data, uint16_t n, uint8_t* out) {
+  CobsWriter w(out);
+  uint16_t crc = kCrc16Init;
+  for (const uint8_t* const end = data + n; data != end;) {
+    const uint8_t b = *data++;
+    crc = _crc_xmodem_update(crc, b);
+    w.put(b);
+  }
+  w.put(static_cast<uint8_t>(crc));
+  w.put(static_cast<uint8_t>(crc >> 8));
+  return w.finish();
 }
 
 }  // namespace synhand

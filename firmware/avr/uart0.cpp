@@ -6,6 +6,8 @@
 // touch alone (head of rx, tail of tx) needs no lock.
 #include "avr/uart0.h"
 
+#include <string.h>
+
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <util/atomic.h>
@@ -71,13 +73,14 @@ uint16_t uart0_write(const uint8_t* data, uint16_t n) {
   const uint16_t room = uart0_tx_free();
   if (n > room) n = room;
   if (n == 0) return 0;
-  // The slots beyond tx_count are the main loop's until the count says otherwise.
-  uint16_t h = tx_head;
-  for (uint16_t i = 0; i < n; ++i) {
-    tx_buf[h] = data[i];
-    h = (h + 1) & (SYNHAND_UART_TX_SIZE - 1);
-  }
-  tx_head = h;
+  // The slots beyond tx_count are the main loop's until the count says otherwise. Copied in
+  // at most two runs (up to the end of the ring, then from its start): memcpy moves a byte in
+  // 7 cycles where an indexed, masked loop takes 17.
+  const uint16_t h = tx_head;
+  const uint16_t first = static_cast<uint16_t>(SYNHAND_UART_TX_SIZE - h) < n ? static_cast<uint16_t>(SYNHAND_UART_TX_SIZE - h) : n;
+  memcpy(tx_buf + h, data, first);
+  if (first < n) memcpy(tx_buf, data + first, n - first);
+  tx_head = static_cast<uint16_t>((h + n) & (SYNHAND_UART_TX_SIZE - 1));
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     tx_count += n;
     UCSR0B |= _BV(UDRIE0);

@@ -14,4 +14,9 @@ uint16_t crc16_update(uint16_t crc, uint8_t data);
 // The whole run, defined next to the byte step so that the step inlines into the loop.
 uint16_t crc16(const uint8_t* data, uint16_t n, uint16_t crc = kCrc16Init);
 
+// The body of a frame in one pass: COBS(data[0..n) | CRC-16 of them, little-endian) into out
+// (cobs_max_encoded(n + 2) bytes, no delimiter); returns the encoded length. One pass instead
+// of a CRC pass and a COBS pass: the board sends every telemetry byte through it.
+uint16_t crc16_cobs_encode(const uint8_t* data, uint16_t n, uint8_t* out);
+
 }  // namespace synhand

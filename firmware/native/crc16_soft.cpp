@@ -2,6 +2,7 @@
 // Bit-for-bit the algorithm of avr-libc's _crc_xmodem_update (poly 0x1021, MSB first);
 // the board image uses that routine instead (firmware/avr/crc16_avr.cpp).
 #include "core/crc16.h"
+#include "core/link/cobs.h"
 
 namespace synhand {
 
@@ -16,6 +17,19 @@ uint16_t crc16_update(uint16_t crc, uint8_t data) {
 uint16_t crc16(const uint8_t* data, uint16_t n, uint16_t crc) {
   for (uint16_t i = 0; i < n; ++i) crc = crc16_update(crc, data[i]);
   return crc;
+}
+
+uint16_t crc16_cobs_encode(const uint8_t* data, uint16_t n, uint8_t* out) {
+  CobsWriter w(out);
+  uint16_t crc = kCrc16Init;
+  for (const uint8_t* const end = data + n; data != end;) {
+    const uint8_t b = *data++;
+    crc = crc16_update(crc, b);
+    w.put(b);
+  }
+  w.put(static_cast<uint8_t>(crc));
+  w.put(static_cast<uint8_t>(crc >> 8));
+  return w.finish();
 }
 
 }  // namespace synhand

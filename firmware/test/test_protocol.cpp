@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 #include <string.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "core/app/firmware.h"
@@ -51,6 +52,26 @@ TEST_CASE("CRC-16/IBM-3740 matches its published check value") {
   const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   CHECK(crc16(check, 9) == 0x29B1);
   CHECK(crc16(check, 9) == proto::kCrcCheckValue);
+}
+
+TEST_CASE("the one-pass CRC and COBS encoder equals a CRC pass then a COBS pass") {
+  // Lengths across the 254-byte block boundary, with zeros and CRC bytes that may be zero.
+  for (int len : {0, 1, 2, 60, 116, 252, 253, 254, 255, 300}) {
+    for (int pattern = 0; pattern < 4; ++pattern) {
+      std::vector<uint8_t> in(len);
+      for (int i = 0; i < len; ++i)
+        in[i] = pattern == 0 ? 0 : (pattern == 1 ? 0x11 : static_cast<uint8_t>(pattern == 2 ? i % 7 : (i * 37 + 5) & 0xFF));
+      const uint16_t crc = crc16(in.data(), static_cast<uint16_t>(len));
+      std::vector<uint8_t> with_crc(in);
+      with_crc.push_back(static_cast<uint8_t>(crc));
+      with_crc.push_back(static_cast<uint8_t>(crc >> 8));
+      std::vector<uint8_t> a(cobs_max_encoded(static_cast<uint16_t>(len + 2))), b(a.size());
+      const uint16_t na = cobs_encode(with_crc.data(), static_cast<uint16_t>(with_crc.size()), a.data());
+      const uint16_t nb = crc16_cobs_encode(in.data(), static_cast<uint16_t>(len), b.data());
+      REQUIRE(na == nb);
+      CHECK(std::equal(a.begin(), a.begin() + na, b.begin()));
+    }
+  }
 }
 
 TEST_CASE("COBS round-trips zeros, runs of 254 and 255 non-zero bytes") {

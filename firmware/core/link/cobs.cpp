@@ -4,24 +4,9 @@
 namespace synhand {
 
 uint16_t cobs_encode(const uint8_t* in, uint16_t n, uint8_t* out) {
-  uint16_t code_at = 0, o = 1;
-  uint8_t code = 1;
-  for (uint16_t i = 0; i < n; ++i) {
-    if (in[i] == 0) {
-      out[code_at] = code;
-      code_at = o++;
-      code = 1;
-    } else {
-      out[o++] = in[i];
-      if (++code == 0xFF) {
-        out[code_at] = code;
-        code_at = o++;
-        code = 1;
-      }
-    }
-  }
-  out[code_at] = code;
-  return o;
+  CobsWriter w(out);
+  for (const uint8_t* const end = in + n; in != end;) w.put(*in++);
+  return w.finish();
 }
 
 int16_t cobs_decode(const uint8_t* in, uint16_t n, uint8_t* out) {

@@ -11,16 +11,17 @@ namespace synhand {
 uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payload, uint8_t len) {
   if (len > proto::kMaxPayload) return 0;
   uint8_t raw[proto::kMaxRawFrame];
+  if (len) memcpy(raw + proto::kHeaderLen, payload, len);
+  return frame_encode_raw(out, id, seq, raw, len);
+}
+
+uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
+  if (len > proto::kMaxPayload) return 0;
   raw[0] = proto::kProtocolVersion;
   raw[1] = id;
   raw[2] = static_cast<uint8_t>(seq);
   raw[3] = static_cast<uint8_t>(seq >> 8);
-  if (len) memcpy(raw + proto::kHeaderLen, payload, len);
-  const uint8_t n = static_cast<uint8_t>(proto::kHeaderLen + len);
-  const uint16_t crc = crc16(raw, n);
-  raw[n] = static_cast<uint8_t>(crc);
-  raw[n + 1] = static_cast<uint8_t>(crc >> 8);
-  const uint16_t enc = cobs_encode(raw, static_cast<uint16_t>(n + proto::kCrcLen), out);
+  const uint16_t enc = crc16_cobs_encode(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out);
   out[enc] = 0;
   return static_cast<uint8_t>(enc + 1);
 }

@@ -11,6 +11,11 @@ namespace synhand {
 // included; returns its length on the wire, or 0 when len exceeds the maximum payload.
 uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payload, uint8_t len);
 
+// The same, for a payload already in place: raw holds proto::kHeaderLen + len + proto::kCrcLen
+// bytes with the payload at raw + proto::kHeaderLen; the header and the CRC are written
+// around it. What the board's senders use: the message is packed once, where the frame needs it.
+uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len);
+
 class FrameDecoder {
  public:
   enum Result : uint8_t {

@@ -48,9 +48,9 @@ void Link::send_nack(uint16_t seq, uint8_t msg, uint8_t error, uint8_t detail) {
   send_reply(seq, n);
 }
 
-bool Link::send(uint8_t id, uint16_t seq, const uint8_t* p, uint8_t len, bool is_reply) {
+bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply) {
   uint8_t wire[proto::kMaxWireFrame];
-  const uint8_t n = frame_encode(wire, id, seq, p, len);
+  const uint8_t n = frame_encode_raw(wire, id, seq, raw, len);
   const uint16_t need = static_cast<uint16_t>(n + (is_reply ? 0 : kReplyReserve));
   if (hal_.serial_tx_free() < need) {
     ++stats_.tx_dropped;

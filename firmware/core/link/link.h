@@ -59,18 +59,18 @@ class Link {
   void send_nack(uint16_t seq, uint8_t msg, uint8_t error, uint8_t detail);
   template <class M>
   void send_reply(uint16_t seq, const M& m) {
-    uint8_t p[M::kLen + 1];
-    m.pack(p);
-    send(M::kId, seq, p, M::kLen, true);
+    uint8_t raw[proto::kHeaderLen + M::kLen + proto::kCrcLen];
+    m.pack(raw + proto::kHeaderLen);
+    send(M::kId, seq, raw, M::kLen, true);
   }
   // Sends a stream frame with the stream's own counter; returns false (and counts a drop)
   // when the transmit buffer cannot take it now. The counter advances either way, so the
   // host sees the gap.
   template <class M>
   bool send_stream(const M& m, uint16_t& counter) {
-    uint8_t p[M::kLen + 1];
-    m.pack(p);
-    return send(M::kId, counter++, p, M::kLen, false);
+    uint8_t raw[proto::kHeaderLen + M::kLen + proto::kCrcLen];
+    m.pack(raw + proto::kHeaderLen);
+    return send(M::kId, counter++, raw, M::kLen, false);
   }
 
   uint32_t last_rx_us() const { return last_rx_us_; }
@@ -108,7 +108,8 @@ class Link {
   const Seen* find(uint16_t seq, uint8_t id) const;
   void remember(uint16_t seq, uint8_t id, uint8_t error);
   void on_bad_frame(FrameDecoder::Result r);
-  bool send(uint8_t id, uint16_t seq, const uint8_t* p, uint8_t len, bool is_reply);
+  // raw: the packed payload at raw + kHeaderLen, with room for the header and the CRC around it.
+  bool send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply);
 
   Hal& hal_;
   FrameDecoder rx_;

@@ -47,11 +47,13 @@ void ThermalModel::configure(const ThermalConfig& c) {
   while ((span >> span_shift_) > 32767) ++span_shift_;
   const int32_t span_s = (span >> span_shift_) > 0 ? (span >> span_shift_) : 1;
   slope_q15_ = (drop << 15) / span_s;  // drop <= 32767 -> fits
-  // heat_percent() as a multiply: 100 / E_trip in Q16 of a shifted E, once here rather than a
-  // division per telemetry frame (four per frame cost ~2.4 k cycles on the AVR).
-  pct_shift_ = 0;
-  while ((trip_ >> pct_shift_) > 65535) ++pct_shift_;
-  pct_recip_q20_ = static_cast<uint32_t>(104857600.0f / static_cast<float>(trip_ >> pct_shift_) + 0.5f);
+  // heat_percent() as a 16x32 multiply: E taken by whole bytes (a shift by a variable count
+  // is a bit-at-a-time loop on the AVR) down to where 1.25 E_trip still fits 16 bits, and
+  // 100 / that in Q16, once here rather than a division per telemetry frame.
+  pct_bytes_ = 0;
+  while (pct_bytes_ < 3 && (trip_ >> (8 * pct_bytes_)) > 52428L) ++pct_bytes_;
+  const int32_t t = trip_ >> (8 * pct_bytes_);
+  pct_recip_q16_ = static_cast<uint32_t>(6553600.0f / static_cast<float>(t > 0 ? t : 1) + 0.5f);
   update_cap();
 }
 
@@ -93,9 +95,15 @@ void ThermalModel::update_cap() {
 }
 
 uint8_t ThermalModel::heat_percent() const {
-  // heat_ <= ceiling_ = 1.25 E_trip, so (heat_ >> shift) * recip stays below 2^28.
-  const uint32_t h = static_cast<uint32_t>(heat_ > 0 ? heat_ : 0) >> pct_shift_;
-  const uint32_t p = (h * pct_recip_q20_ + 0x80000ul) >> 20;
+  const uint32_t e = static_cast<uint32_t>(heat_ > 0 ? heat_ : 0);  // <= ceiling_ = 1.25 E_trip
+  uint16_t h;
+  switch (pct_bytes_) {
+    case 0: h = static_cast<uint16_t>(e); break;
+    case 1: h = static_cast<uint16_t>(e >> 8); break;
+    case 2: h = static_cast<uint16_t>(e >> 16); break;
+    default: h = static_cast<uint16_t>(e >> 24); break;
+  }
+  const uint32_t p = (static_cast<uint32_t>(h) * pct_recip_q16_ + 0x8000ul) >> 16;  // <= 125
   return static_cast<uint8_t>(p > 255 ? 255 : p);
 }
 

@@ -68,8 +68,8 @@ class ThermalModel {
   uint16_t cap_ma_;
   int16_t peak_ma_;
   uint8_t span_shift_;
-  uint8_t pct_shift_;       // heat_percent(): E >> pct_shift_ fits 16 bits
-  uint32_t pct_recip_q20_;  // 100 / (E_trip >> pct_shift_), Q20
+  uint8_t pct_bytes_;       // heat_percent(): E >> 8·pct_bytes_ fits 16 bits up to the ceiling
+  uint32_t pct_recip_q16_;  // 100 / (E_trip >> 8·pct_bytes_), Q16
   bool tripped_;
 };
 
