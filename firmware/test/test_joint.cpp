@@ -108,16 +108,16 @@ TEST_CASE("joint: position mode reaches a target and holds it") {
   run(j, m, 2000);
   CHECK(j.position() == doctest::Approx(5000).epsilon(0.01));
   CHECK(m.theta == doctest::Approx(0.5).epsilon(0.02));
-  CHECK(abs(j.velocity()) < 50);
+  CHECK(fabs(m.omega) < 0.05);
   // negative target
   j.set_position_target(-3000);
   run(j, m, 2000);
   CHECK(j.position() == doctest::Approx(-3000).epsilon(0.02));
-  // velocity estimate while moving: positive towards a positive target, in 1e-3 rad/s
+  // moving towards a positive target at a speed the gearmotor can reach (19 rad/s no-load)
   j.set_position_target(10000);
   run(j, m, 100);
-  CHECK(j.velocity() > 1000);
-  CHECK(j.velocity() < 19000);
+  CHECK(m.omega > 1.0);
+  CHECK(m.omega < 19.0);
 }
 
 TEST_CASE("joint: targets are clamped to the limits; the soft stop pushes back beyond them") {

@@ -20,12 +20,14 @@ const uint16_t kTickUs = 1000000u / proto::kControlRateHz;
 const uint16_t kHeartbeatTicks = proto::kHeartbeatPeriodMs * 1000u / kTickUs;
 const uint16_t kJournalTicks = 100;  // the journal decides at 10 Hz whether to record
 const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-current, thermal, driver
-// Each joint's loops run every other tick (500 Hz), half of them on even ticks and half on
-// odd ones: four joints' position or current loops at 1 kHz plus telemetry do not fit the
-// ATmega2560 (docs/firmware_control.md), and 500 Hz is still 25 times the motors' mechanical
-// bandwidth and five times the thesis' 100 Hz loop.
-const uint8_t kJointEvery = 2;
-const uint8_t kOvercurrentUpdates = 50;      // 100 ms above current_limit at the joint rate
+const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
+
+// Fault bits of joint j (encoder, over-current, thermal, driver = bits 0..3 of its nibble), as a
+// table: 1ul << (8 + 4 j) is a bit-at-a-time loop on the AVR, ~100 cycles each time.
+const uint32_t kJointFaultNibble[proto::kMaxDcJoints] = {1ul << 8, 1ul << 12, 1ul << 16, 1ul << 20};
+static_assert(proto::kFaultBitEncoderJ0 == 8 && proto::kFaultBitOvercurrentJ0 == 9 &&
+                  proto::kFaultBitThermalJ0 == 10 && proto::kFaultBitDriverJ0 == 11,
+              "the per-joint fault nibble of protocol/synhand.toml");
 
 uint16_t ticks_for_rate(float hz) {
   if (!(hz > 0)) return 0;
@@ -48,8 +50,7 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   memset(counts_per_rad_, 0, sizeof counts_per_rad_);
   known_mask_ = 0;
   round_robin_ = 0;
-  tick_phase_ = 0;
-  memset(joint_dt_us_, 0, sizeof joint_dt_us_);
+  enabled_mask_ = 0;
   config_status_ = CONFIG_DEFAULTS_EMPTY;
   safe_ = false;
   telemetry_hz_ = 0;
@@ -123,7 +124,7 @@ void Firmware::apply_config() {
     c.current_limit_a = cfg_.current_limit[j];
     c.current_filter = static_cast<uint8_t>(cfg_.current_filter);
     c.current_filter_len = static_cast<uint8_t>(cfg_.current_filter_len);
-    c.dt_nominal_us = kTickUs * kJointEvery;
+    c.dt_nominal_us = kTickUs;
     c.torque.i0_a = cfg_.torque_i0;
     c.torque.k_a_per_nm = cfg_.torque_k;
     c.torque.deadzone_nm = cfg_.torque_deadzone;
@@ -259,26 +260,32 @@ void Firmware::poll() {
 }
 
 void Firmware::tick(uint32_t now_us) {
+  // Every joint's loops run on every tick (1 kHz). What changes slowly or only needs to be
+  // noticed within milliseconds (driver DIAG, the thermal and encoder models, the fault bits
+  // of the joint's conditions) runs for one joint per tick, so the tick's cost stays that of
+  // the loops themselves (docs/firmware_control.md, cycle budget).
   const uint16_t dt = sched_.dt_us();
   const bool faulted = state() == proto::BOARDSTATE_FAULTED;
-  const uint8_t phase = tick_phase_;
-  if (++tick_phase_ >= kJointEvery) tick_phase_ = 0;
+  JointInput in;
+  in.dt_us = dt;
   for (uint8_t j = 0; j < info_.n_dc; ++j) {
     Joint& jt = joints_[j];
     if (faulted && jt.mode() != JOINT_OFF) jt.set_mode(JOINT_OFF);
-    const uint32_t since = static_cast<uint32_t>(joint_dt_us_[j]) + dt;
-    joint_dt_us_[j] = static_cast<uint16_t>(since > 0xFFFFu ? 0xFFFFu : since);
-    if ((j % kJointEvery) != phase) continue;  // this joint's turn is the other tick
-    JointInput in;
     in.encoder_count = hal_.encoder_count(j);
     in.current_adc = hal_.adc_current(j);
-    in.dt_us = joint_dt_us_[j];
-    joint_dt_us_[j] = 0;
     in.current_cap_ma = thermal_[j].current_cap_ma();
     const int16_t pwm = jt.update(in);
+    const uint8_t bit = static_cast<uint8_t>(1u << j);
     const bool enable = jt.mode() != JOINT_OFF;
-    enabled_ticks_[j] = enable ? static_cast<uint8_t>(enabled_ticks_[j] < 255 ? enabled_ticks_[j] + 1 : 255) : 0;
-    hal_.motor_enable(j, enable);
+    if (enable) {
+      if (enabled_ticks_[j] < 255) ++enabled_ticks_[j];
+    } else {
+      enabled_ticks_[j] = 0;
+    }
+    if (enable != ((enabled_mask_ & bit) != 0)) {
+      hal_.motor_enable(j, enable);
+      enabled_mask_ = static_cast<uint8_t>(enable ? (enabled_mask_ | bit) : (enabled_mask_ & ~bit));
+    }
     hal_.motor_set(j, enable ? pwm : 0);
 
     // Over-current must last kOvercurrentUpdates: a finger that swings free into its stop draws a
@@ -289,21 +296,21 @@ void Firmware::tick(uint32_t now_us) {
     } else {
       overcurrent_ticks_[j] = 0;
     }
-    faults_.update(proto::fault_overcurrent(j), overcurrent_ticks_[j] >= kOvercurrentUpdates);
-    // The TB9051FTG holds DIAG low while disabled too: only an enabled driver's DIAG counts.
-    if (enabled_ticks_[j] >= 2) faults_.update(proto::fault_driver(j), !hal_.motor_diag_ok(j));
-    else faults_.release(proto::fault_driver(j));
   }
-  // The thermal and encoder models change slowly: one joint per tick keeps the tick short.
   if (info_.n_dc) {
     const uint8_t j = round_robin_;
     if (++round_robin_ >= info_.n_dc) round_robin_ = 0;
+    const uint32_t f = kJointFaultNibble[j];  // encoder, over-current, thermal, driver: f << 0..3
+    faults_.update(f << 1, overcurrent_ticks_[j] >= kOvercurrentUpdates);
+    // The TB9051FTG holds DIAG low while disabled too: only an enabled driver's DIAG counts.
+    if (enabled_ticks_[j] >= 2) faults_.update(f << 3, !hal_.motor_diag_ok(j));
+    else faults_.release(f << 3);
     const uint16_t span = static_cast<uint16_t>(dt * info_.n_dc);
     thermal_[j].update(joints_[j].current_abs_ma(), span);
-    faults_.update(proto::fault_thermal(j), thermal_[j].tripped());
+    faults_.update(f << 2, thermal_[j].tripped());
     const bool stuck = encoder_check_[j].update(joints_[j].pwm(), joints_[j].current_abs_ma(),
                                                 hal_.encoder_count(j), hal_.encoder_invalid(j), span);
-    faults_.update(proto::fault_encoder(j), stuck);
+    faults_.update(f, stuck);
   }
   check_faults(now_us);
 }
@@ -329,22 +336,31 @@ void Firmware::journal_positions(int16_t pos[kJournalJoints]) const {
 }
 
 void Firmware::send_telemetry(uint32_t now_us) {
+  // Every field written once (no memset of the whole frame first), the modes gathered with a
+  // constant shift (joints taken from the last): this runs up to 500 times a second.
   proto::Telemetry t;
-  memset(&t, 0, sizeof t);
   t.board_time_us = now_us;
   t.state = state();
   t.faults = faults_.latched();
-  for (uint8_t j = 0; j < info_.n_dc; ++j) {
+  uint8_t modes = 0;
+  for (int8_t j = proto::kMaxDcJoints - 1; j >= 0; --j) {
+    if (j >= info_.n_dc) {
+      t.position[j] = t.current[j] = t.torque[j] = t.pwm[j] = 0;
+      t.thermal[j] = 0;
+      modes = static_cast<uint8_t>(modes << 2);
+      continue;
+    }
     const Joint& jt = joints_[j];
-    t.modes = static_cast<uint8_t>(t.modes | (jt.mode() << (2 * j)));
+    modes = static_cast<uint8_t>((modes << 2) | (jt.mode() & 3u));
     t.position[j] = jt.position();
     t.current[j] = jt.current_ma();
     t.torque[j] = jt.torque_estimate();
     t.pwm[j] = jt.pwm();
-    const uint8_t h = thermal_[j].heat_percent();
-    t.thermal[j] = h;
+    t.thermal[j] = thermal_[j].heat_percent();
   }
-  for (uint8_t s = 0; s < info_.n_servo; ++s) t.position[proto::kMaxDcJoints + s] = servo_target_[s];
+  t.modes = modes;
+  for (uint8_t s = 0; s < proto::kMaxServos; ++s)
+    t.position[proto::kMaxDcJoints + s] = s < info_.n_servo ? servo_target_[s] : 0;
   link_.send_stream(t, telemetry_seq_);
 }
 

@@ -103,9 +103,8 @@ class Firmware {
   ServoMap servo_map_[proto::kMaxServos];
   float counts_per_rad_[proto::kMaxDcJoints];    // the scale the joints were last configured with
   uint8_t known_mask_;                           // DC joints whose position is known (homed/restored)
-  uint8_t round_robin_;                          // the joint whose thermal and encoder models run this tick
-  uint8_t tick_phase_;                           // which half of the joints runs its loops this tick
-  uint16_t joint_dt_us_[proto::kMaxDcJoints];    // time since each joint's last update
+  uint8_t round_robin_;                          // the joint whose slow checks run this tick
+  uint8_t enabled_mask_;                         // drivers enabled now, bit per joint
   uint8_t config_status_;
   bool safe_;
 

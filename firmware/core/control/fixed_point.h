@@ -4,10 +4,14 @@
 
 // Per-tick functions called once per joint: inlining saves the AVR's register save/restore
 // (50-70 cycles a call), which -Os would otherwise keep.
+// SYNHAND_FLATTEN inlines everything a function calls into it (the tick's joint update: its
+// PID, filter and torque model are called from nowhere else per tick).
 #if defined(__GNUC__)
 #define SYNHAND_ALWAYS_INLINE inline __attribute__((always_inline))
+#define SYNHAND_FLATTEN __attribute__((flatten))
 #else
 #define SYNHAND_ALWAYS_INLINE inline
+#define SYNHAND_FLATTEN
 #endif
 
 namespace synhand {
@@ -19,6 +23,17 @@ inline int16_t sat16(int32_t v) {
 }
 
 inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
+
+// a · b for an a known to fit 16 bits. On the AVR a 16x32 product is a library call half
+// the price of the 32x32 one, but GCC only picks it while it can see the 16-bit operand;
+// once range analysis proves a 32-bit value fits (a clamp), it drops the cast and multiplies
+// 32x32. The empty asm hides where a came from, so the narrow operand stays narrow.
+inline int32_t mul16x32(int16_t a, int32_t b) {
+#if defined(__AVR__)
+  __asm__("" : "+r"(a));
+#endif
+  return static_cast<int32_t>(a) * b;
+}
 
 // Rounds a float to the nearest int32 and saturates, for converting a config value once.
 // x / n for the catch-up counts 1..4 of a late tick, without the AVR's ~200-cycle division

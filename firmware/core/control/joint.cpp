@@ -51,12 +51,12 @@ JointConfig joint_config_defaults() {
 }
 
 Joint::Joint()
-    : cap_q16_(static_cast<int32_t>(kPwmPermille) << 16), pos_(0), prev_pos_(0), vel_q6_(0), target_pos_(0),
+    : cap_q16_(static_cast<int32_t>(kPwmPermille) << 16), pos_(0), target_pos_(0),
       target_tau_(0), shaped_tau_(0), tau_current_ma_(0), i_target_ma_(0), i_abs_ma_(0), pwm_(0), cap_ma_(kNoCurrentCap), dir_(0), mode_(JOINT_OFF),
       flags_(0), primed_(false), hold_pending_(false), transfer_(false), zero_count_(0), pos_per_count_q16_(65536),
       count_lim_(32767), zero_frac_(0), pos_min_(-16000), pos_max_(16000), fold_q16_(0), soft_q8_(0), deadband_(0),
       limit_ma_(1600), regulate_ma_(1400), pwm_limit_(kPwmPermille), dt_nom_us_(1000), reversed_(false),
-      vel_scale_(100), counts_per_lsb_(1.0f) {
+      counts_per_lsb_(1.0f) {
   configure(joint_config_defaults());
 }
 
@@ -109,7 +109,6 @@ void Joint::configure(const JointConfig& c) {
       c.foldback_gain * 1e-3f * static_cast<float>(dt_nom_us_) * 1e-6f * 65536.0f, 0, 32767));
   soft_q8_ = static_cast<int16_t>(round_sat32(c.soft_stop_gain * 1e-4f * 256.0f, 0, 32767));
   deadband_ = static_cast<int16_t>(round_sat32(c.pos_deadband_counts * 1e4f / acpr, 0, 32767));
-  vel_scale_ = static_cast<int16_t>(round_sat32(1e5f / static_cast<float>(dt_nom_us_), 1, 1000));
   reversed_ = c.motor_reversed;
   cap_q16_ = clamp32(cap_q16_, 0, static_cast<int32_t>(pwm_limit_) << 16);
 }
@@ -155,8 +154,6 @@ void Joint::set_position(int16_t pos, int32_t encoder_count) {
   zero_frac_ = 0;
   zero_frac_ = static_cast<int16_t>(pos - measure_position(encoder_count));  // within half a count
   pos_ = measure_position(encoder_count);
-  prev_pos_ = pos_;
-  vel_q6_ = 0;
   primed_ = true;
   hold_pending_ = false;
   if (mode_ == JOINT_POSITION) {
@@ -169,11 +166,9 @@ SYNHAND_ALWAYS_INLINE int16_t Joint::measure_position(int32_t count) const {
   int32_t dc = count - zero_count_;  // a 32-bit encoder count never comes near its wrap
   if (dc > count_lim_) dc = count_lim_;
   else if (dc < -count_lim_) dc = -count_lim_;
-  const int32_t p = static_cast<int32_t>(static_cast<int16_t>(dc)) * pos_per_count_q16_;  // 16x32
+  const int32_t p = mul16x32(static_cast<int16_t>(dc), pos_per_count_q16_);
   return sat16(((p + 0x8000L) >> 16) + zero_frac_);
 }
-
-int16_t Joint::velocity() const { return sat16((static_cast<int32_t>(vel_q6_) * vel_scale_ + 32) >> 6); }
 
 int16_t Joint::current_ma() const { return pwm_ < 0 ? static_cast<int16_t>(-i_abs_ma_) : i_abs_ma_; }
 
@@ -209,28 +204,19 @@ int16_t Joint::run_torque(uint16_t dt_us, int16_t regulate_ma) {
   return dir > 0 ? mag : static_cast<int16_t>(-mag);
 }
 
-int16_t Joint::update(const JointInput& in) {
+SYNHAND_FLATTEN int16_t Joint::update(const JointInput& in) {
   uint8_t flags = 0;  // a local: one store at the end instead of a read-modify-write each
   const uint8_t n = in.dt_us == dt_nom_us_ ? 1 : periods(in.dt_us, dt_nom_us_);
 
   // ---- measure ----
+  // (No velocity estimate here: nothing on the board uses one, the position PID filters its
+  // own derivative, and the host differentiates the positions it records.)
   pos_ = measure_position(in.encoder_count);
-  if (!primed_) {
-    prev_pos_ = pos_;
-    primed_ = true;
-  }
+  primed_ = true;
   if (hold_pending_) {
     target_pos_ = clamp16(pos_, pos_min_, pos_max_);
     hold_pending_ = false;
   }
-  // Velocity in Q6 of 1e-4 rad per tick: ±255 per tick (25 rad/s, past the joint's 19 rad/s)
-  // keeps the filter's rounded difference in 16 bits.
-  const int32_t dp = static_cast<int32_t>(pos_) - prev_pos_;
-  int16_t dpos = static_cast<int16_t>(dp > 255 ? 255 : (dp < -255 ? -255 : dp));
-  prev_pos_ = pos_;
-  if (n > 1) dpos = div_small(dpos, n);
-  vel_q6_ = static_cast<int16_t>(
-      vel_q6_ + ((static_cast<int16_t>(dpos * 64) - vel_q6_ + (1 << (kVelocityShift - 1))) >> kVelocityShift));
 
   i_abs_ma_ = current_ma_from_adc_q10(filter_.step(in.current_adc));
   if (i_abs_ma_ > limit_ma_) flags |= JOINT_FLAG_OVERCURRENT;

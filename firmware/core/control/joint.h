@@ -33,9 +33,6 @@ enum JointFlag : uint8_t {
 
 static const int16_t kPwmPermille = 1000;  // full duty, the unit of Hal::motor_set
 static const uint16_t kNoCurrentCap = 0xFFFF;
-// Velocity estimate: low-pass of the per-tick position change, alpha = 1/16 (16 ms at 1 kHz).
-// A compile-time constant: a shift by a variable count is a slower loop on the AVR.
-static const uint8_t kVelocityShift = 4;
 
 struct JointConfig {
   float counts_per_rad;      // encoder x4 counts per joint rad; negative if it counts backwards
@@ -97,7 +94,6 @@ class Joint {
   // 1e-4 rad, saturated at ±3.2767 rad (the protocol's int16). Encoders of up to 10000
   // counts/rad reach the full range; finer ones ±32767 counts from the zero.
   int16_t position() const { return pos_; }
-  int16_t velocity() const;                         // 1e-3 rad/s
   int16_t current_ma() const;                       // filtered, signed by the drive direction
   int16_t current_abs_ma() const { return i_abs_ma_; }
   int16_t torque_estimate() const;                  // 1e-4 N·m from the current, inverse eq 5.5
@@ -116,8 +112,6 @@ class Joint {
   // state
   int32_t cap_q16_;        // foldback PWM ceiling, ‰·2^-16
   int16_t pos_;            // 1e-4 rad
-  int16_t prev_pos_;
-  int16_t vel_q6_;         // 1e-4 rad per tick, Q6
   int16_t target_pos_;     // 1e-4 rad
   int16_t target_tau_;     // 1e-4 N·m
   int16_t shaped_tau_;     // after eq 5.6
@@ -147,7 +141,6 @@ class Joint {
   int16_t pwm_limit_;
   uint16_t dt_nom_us_;
   bool reversed_;
-  int16_t vel_scale_;          // 1e-3 rad/s per (1e-4 rad per tick) = 1e5/dt
   float counts_per_lsb_;       // counts per 1e-4 rad, for set_position only
 
   Pid pos_pid_;
