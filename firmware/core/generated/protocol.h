@@ -8,7 +8,7 @@
 namespace synhand {
 namespace proto {
 
-static const uint32_t kSchemaHash = 0x420A71C2u;
+static const uint32_t kSchemaHash = 0xCF7B68F0u;
 static const uint8_t kProtocolVersion = 1;
 static const uint32_t kBaud = 1000000ul;
 static const uint8_t kMaxPayload = 112;
@@ -954,7 +954,7 @@ enum ConfigParam : uint8_t {
   CFG_TORQUE_DEADZONE = 11,  // N·m: eq 5.6: torque targets below this give no drive
   CFG_TORQUE_SATURATION = 12,  // N·m: eq 5.6: torque targets above this are clipped to it
   CFG_CURRENT_FILTER = 13,  // enum FilterKind: current-sense filter: 0 moving average, 1 first-order IIR
-  CFG_CURRENT_FILTER_LEN = 14,  // samples: moving-average length, or the IIR's equivalent length (alpha = 1/len, rounded to a power of two), in joint updates (500 Hz: 8 = 16 ms)
+  CFG_CURRENT_FILTER_LEN = 14,  // samples: moving-average length, or the IIR's equivalent length (alpha = 1/len, rounded to a power of two), in joint updates (1 kHz: 16 = 16 ms)
   CFG_LINK_TIMEOUT = 15,  // s: host silence after which the board enters its safe state
   CFG_SAFE_STATE = 16,  // enum SafeState: what the board does when the host falls silent: 0 hold position with safe_current, 1 outputs off
   CFG_SAFE_CURRENT = 17,  // A: current limit while holding in the safe state
@@ -1019,7 +1019,7 @@ inline void config_defaults(Config& c) {
   c.torque_deadzone = 0.01267f;
   c.torque_saturation = 0.02852f;
   c.current_filter = 1.0f;
-  c.current_filter_len = 8.0f;
+  c.current_filter_len = 16.0f;
   c.link_timeout = 0.5f;
   c.safe_state = 0.0f;
   c.safe_current = 0.3f;

@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-SCHEMA_HASH = 0x420A71C2
+SCHEMA_HASH = 0xCF7B68F0
 PROTOCOL_VERSION = 1
 BAUD = 1000000
 MAX_PAYLOAD = 112
@@ -205,7 +205,7 @@ CONFIG = {
     'torque_deadzone': ConfigParam(11, 'torque_deadzone', 1, 'N·m', 0.01267, 0.0, 0.5, 'eq 5.6: torque targets below this give no drive'),
     'torque_saturation': ConfigParam(12, 'torque_saturation', 1, 'N·m', 0.02852, 0.0, 0.5, 'eq 5.6: torque targets above this are clipped to it'),
     'current_filter': ConfigParam(13, 'current_filter', 1, 'enum FilterKind', 1.0, 0.0, 1.0, 'current-sense filter: 0 moving average, 1 first-order IIR'),
-    'current_filter_len': ConfigParam(14, 'current_filter_len', 1, 'samples', 8.0, 1.0, 64.0, "moving-average length, or the IIR's equivalent length (alpha = 1/len, rounded to a power of two), in joint updates (500 Hz: 8 = 16 ms)"),
+    'current_filter_len': ConfigParam(14, 'current_filter_len', 1, 'samples', 16.0, 1.0, 64.0, "moving-average length, or the IIR's equivalent length (alpha = 1/len, rounded to a power of two), in joint updates (1 kHz: 16 = 16 ms)"),
     'link_timeout': ConfigParam(15, 'link_timeout', 1, 's', 0.5, 0.05, 60.0, 'host silence after which the board enters its safe state'),
     'safe_state': ConfigParam(16, 'safe_state', 1, 'enum SafeState', 0.0, 0.0, 1.0, 'what the board does when the host falls silent: 0 hold position with safe_current, 1 outputs off'),
     'safe_current': ConfigParam(17, 'safe_current', 1, 'A', 0.3, 0.0, 1.6, 'current limit while holding in the safe state'),
