@@ -3,7 +3,7 @@
 
 Runs both images built with cycle markers in one synhand-simavr harness against the plant, with
 the host connected over simavr://, through scenarios (1 kHz tick idle, telemetry at 500 Hz, joints
-in position mode moving, in torque mode, a simulated trial) and reports per board: cycles per
+in position mode moving at 500 and 250 Hz telemetry, in torque mode, a simulated trial) and reports per board: cycles per
 control tick (mean, worst), each ISR's cost, CPU load, command round trip in simulated time while
 telemetry streams, free RAM at the stack's lowest point, flash/RAM per image (avr-size) and EEPROM
 writes per hour with the endurance they project. It also times the harness (simulated seconds per
@@ -229,6 +229,10 @@ class Bench:
                     self.send(r, "set_position", mask=t[r][0], target=t[r][1])
 
         res["position_moving_500hz"] = self.measure(lambda s, w: self.ping_while(s, w, step=move), self.scenario_s)
+        # The same at the Hand's telemetry rate (synhand.hand.Hand: 250 Hz), the operating point.
+        self.telemetry(250)
+        res["position_moving_250hz"] = self.measure(lambda s, w: self.ping_while(s, w, step=move), self.scenario_s)
+        self.telemetry(500)
 
         for r in ROLES:
             self.send(r, "set_mode", mask=self.dc_mask(r), mode=g.Mode.TORQUE)
