@@ -21,16 +21,7 @@ __attribute__((flatten)) uint16_t crc16(const uint8_t* data, uint16_t n, uint16_
 }
 
 __attribute__((flatten)) uint16_t crc16_cobs_encode(const uint8_t* data, uint16_t n, uint8_t* out) {
-  CobsWriter w(out);
-  uint16_t crc = kCrc16Init;
-  for (const uint8_t* const end = data + n; data != end;) {
-    const uint8_t b = *data++;
-    crc = _crc_xmodem_update(crc, b);
-    w.put(b);
-  }
-  w.put(static_cast<uint8_t>(crc));
-  w.put(static_cast<uint8_t>(crc >> 8));
-  return w.finish();
+  return cobs_encode_with_crc16([](uint16_t c, uint8_t b) { return _crc_xmodem_update(c, b); }, kCrc16Init, data, n, out);
 }
 
 }  // namespace synhand

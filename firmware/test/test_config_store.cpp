@@ -48,6 +48,14 @@ void finish(ConfigStore& s, test::FakeEeprom& e, uint8_t* ev = nullptr) {
 
 ConfigStore store(test::FakeEeprom& e) { return ConfigStore(e, kEepromConfigSlotA, kEepromConfigSlotB, kEepromConfigSlotSize); }
 
+// What firmware with layout 1 stored.
+void save_v1(test::FakeEeprom& e) {
+  ConfigStore s = store(e);
+  ConfigV1 c{7.0f, 8.0f, 1200};
+  s.save(reinterpret_cast<const uint8_t*>(&c), sizeof(c), 1);
+  finish(s, e);
+}
+
 }  // namespace
 
 TEST_CASE("config store: empty EEPROM -> defaults, reported as empty") {
@@ -159,13 +167,7 @@ TEST_CASE("config store: a power cut at any byte of a save keeps a valid config"
 
 TEST_CASE("config store: a layout version change migrates from the old layout") {
   test::FakeEeprom e;
-  {
-    // what firmware with layout 1 stored
-    ConfigStore s = store(e);
-    ConfigV1 c{7.0f, 8.0f, 1200};
-    s.save(reinterpret_cast<const uint8_t*>(&c), sizeof(c), 1);
-    finish(s, e);
-  }
+  save_v1(e);
   ConfigStore s = store(e);
   ConfigV2 c = defaults_v2();
   CHECK(s.load(reinterpret_cast<uint8_t*>(&c), sizeof(c), 2, migrate_v1_to_v2) == CONFIG_MIGRATED);
@@ -184,12 +186,7 @@ TEST_CASE("config store: a layout version change migrates from the old layout") 
 
   // without a hook (or a layout newer than the firmware): defaults, reported
   test::FakeEeprom e2;
-  {
-    ConfigStore w = store(e2);
-    ConfigV1 o{7.0f, 8.0f, 1200};
-    w.save(reinterpret_cast<const uint8_t*>(&o), sizeof(o), 1);
-    finish(w, e2);
-  }
+  save_v1(e2);
   ConfigStore s3 = store(e2);
   ConfigV2 f = defaults_v2();
   CHECK(s3.load(reinterpret_cast<uint8_t*>(&f), sizeof(f), 2, nullptr) == CONFIG_DEFAULTS_VERSION);

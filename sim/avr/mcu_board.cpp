@@ -284,12 +284,17 @@ void McuBoard::run_until(uint64_t cycle) {
   if (!opt_.profile_path.empty() && profile_.empty()) profile_.assign(128 * 1024, 0);
   while (avr_->cycle < cycle) {
     // A flat profile for finding where the firmware's cycles go (harness --profile).
-    const uint32_t pc = avr_->pc;
-    const uint64_t c0 = avr_->cycle;
-    // The span state before the instruction: a marker write counts in the span it closes.
-    const bool counted = opt_.profile_span < 0 || (markers_.is_open(opt_.profile_span) && !markers_.in_isr());
-    const int s = avr_run(avr_);
-    if (!profile_.empty() && counted) profile_[(pc >> 1) & 0x1FFFF] += avr_->cycle - c0;
+    int s;
+    if (profile_.empty()) {
+      s = avr_run(avr_);
+    } else {
+      const uint32_t pc = avr_->pc;
+      const uint64_t c0 = avr_->cycle;
+      // The span state before the instruction: a marker write counts in the span it closes.
+      const bool counted = opt_.profile_span < 0 || (markers_.is_open(opt_.profile_span) && !markers_.in_isr());
+      s = avr_run(avr_);
+      if (counted) profile_[(pc >> 1) & 0x1FFFF] += avr_->cycle - c0;
+    }
     if (s == cpu_Done || s == cpu_Crashed) {
       // A crashed core stays down until reset, as a board whose firmware ran off.
       avr_->cycle = cycle;

@@ -50,7 +50,6 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   memset(counts_per_rad_, 0, sizeof counts_per_rad_);
   known_mask_ = 0;
   round_robin_ = 0;
-  enabled_mask_ = 0;
   config_status_ = CONFIG_DEFAULTS_EMPTY;
   safe_ = false;
   telemetry_hz_ = 0;
@@ -275,17 +274,16 @@ void Firmware::tick(uint32_t now_us) {
     in.current_adc = hal_.adc_current(j);
     in.current_cap_ma = thermal_[j].current_cap_ma();
     const int16_t pwm = jt.update(in);
-    const uint8_t bit = static_cast<uint8_t>(1u << j);
+    // The driver's enable pin is written only when it changes: enabled_ticks_ is 0 exactly while
+    // the driver is off (begin() leaves every driver off).
     const bool enable = jt.mode() != JOINT_OFF;
+    const bool was_enabled = enabled_ticks_[j] != 0;
     if (enable) {
       if (enabled_ticks_[j] < 255) ++enabled_ticks_[j];
     } else {
       enabled_ticks_[j] = 0;
     }
-    if (enable != ((enabled_mask_ & bit) != 0)) {
-      hal_.motor_enable(j, enable);
-      enabled_mask_ = static_cast<uint8_t>(enable ? (enabled_mask_ | bit) : (enabled_mask_ & ~bit));
-    }
+    if (enable != was_enabled) hal_.motor_enable(j, enable);
     hal_.motor_set(j, enable ? pwm : 0);
 
     // Over-current must last kOvercurrentUpdates: a finger that swings free into its stop draws a

@@ -104,7 +104,6 @@ class Firmware {
   float counts_per_rad_[proto::kMaxDcJoints];    // the scale the joints were last configured with
   uint8_t known_mask_;                           // DC joints whose position is known (homed/restored)
   uint8_t round_robin_;                          // the joint whose slow checks run this tick
-  uint8_t enabled_mask_;                         // drivers enabled now, bit per joint
   uint8_t config_status_;
   bool safe_;
 
