@@ -94,9 +94,18 @@ def validate(spec: dict) -> None:
             raise SystemExit(f"gen.py: board->host message {name} must have an id of 0x80 or more")
     if len(spec["config"]) > 255:
         raise SystemExit("gen.py: too many config parameters")
+    index_counts = {"dc_channel": "max_dc_joints", "servo_channel": "max_servos", "accel_axis": "accel_axes"}
     for p in spec["config"]:
         if not (p["min"] <= p["default"] <= p["max"]):
             raise SystemExit(f"gen.py: config {p['name']}: default outside [min, max]")
+        index = p.get("index")
+        if (p["count"] > 1) != (index is not None):
+            raise SystemExit(f"gen.py: config {p['name']}: an array needs an index kind, a scalar has none")
+        if index is not None:
+            if index not in index_counts:
+                raise SystemExit(f"gen.py: config {p['name']}: index {index!r} is not one of {', '.join(index_counts)}")
+            if p["count"] != spec["constants"][index_counts[index]]:
+                raise SystemExit(f"gen.py: config {p['name']}: count {p['count']} is not {index_counts[index]}")
 
 
 def camel(name: str) -> str:
@@ -526,12 +535,14 @@ def emit_py(spec: dict) -> str:
     w("    min: float")
     w("    max: float")
     w("    doc: str")
+    w("    index: str = ''  # what an array's elements are: dc_channel, servo_channel, accel_axis")
     w("")
     w("")
     w("CONFIG = {")
     for i, p in enumerate(spec["config"]):
         w(f"    {p['name']!r}: ConfigParam({i}, {p['name']!r}, {p['count']}, {p['unit']!r}, {float(p['default'])!r}, "
-          f"{float(p['min'])!r}, {float(p['max'])!r}, {p['doc']!r}),")
+          f"{float(p['min'])!r}, {float(p['max'])!r}, {p['doc']!r}" + (f", {p['index']!r}" if p.get("index") else "")
+          + "),")
     w("}")
     w("CONFIG_BY_ID = {p.id: p for p in CONFIG.values()}")
     return "\n".join(L) + "\n"

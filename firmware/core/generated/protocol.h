@@ -8,7 +8,7 @@
 namespace synhand {
 namespace proto {
 
-static const uint32_t kSchemaHash = 0xCF7B68F0u;
+static const uint32_t kSchemaHash = 0x802F7DB7u;
 static const uint8_t kProtocolVersion = 1;
 static const uint32_t kBaud = 1000000ul;
 static const uint8_t kMaxPayload = 112;

@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-SCHEMA_HASH = 0xCF7B68F0
+SCHEMA_HASH = 0x802F7DB7
 PROTOCOL_VERSION = 1
 BAUD = 1000000
 MAX_PAYLOAD = 112
@@ -188,18 +188,19 @@ class ConfigParam:
     min: float
     max: float
     doc: str
+    index: str = ''  # what an array's elements are: dc_channel, servo_channel, accel_axis
 
 
 CONFIG = {
-    'pos_kp': ConfigParam(0, 'pos_kp', 4, '‰/rad', 4000.0, 0.0, 100000.0, 'position PID proportional gain: PWM per mille per rad of error'),
-    'pos_ki': ConfigParam(1, 'pos_ki', 4, '‰/(rad·s)', 8000.0, 0.0, 1000000.0, 'position PID integral gain'),
-    'pos_kd': ConfigParam(2, 'pos_kd', 4, '‰·s/rad', 40.0, 0.0, 10000.0, 'position PID derivative gain (on measurement)'),
-    'cur_kp': ConfigParam(3, 'cur_kp', 4, '‰/A', 150.0, 0.0, 100000.0, 'current PID proportional gain'),
-    'cur_ki': ConfigParam(4, 'cur_ki', 4, '‰/(A·s)', 10000.0, 0.0, 10000000.0, 'current PID integral gain'),
-    'pos_min': ConfigParam(5, 'pos_min', 4, 'rad', -1.6, -3.2, 3.2, 'lower joint limit'),
-    'pos_max': ConfigParam(6, 'pos_max', 4, 'rad', 1.6, -3.2, 3.2, 'upper joint limit'),
-    'current_limit': ConfigParam(7, 'current_limit', 4, 'A', 1.6, 0.0, 3.0, 'filtered current above which the joint faults (the current monitor is noisy above 1.6 A, thesis 5.2.3)'),
-    'counts_per_rad': ConfigParam(8, 'counts_per_rad', 4, 'counts/rad', 148.97, 1.0, 100000.0, 'encoder counts per joint radian: 12 counts per motor turn (both edges, both channels) x 78:1 / 2π for a direct drive'),
+    'pos_kp': ConfigParam(0, 'pos_kp', 4, '‰/rad', 4000.0, 0.0, 100000.0, 'position PID proportional gain: PWM per mille per rad of error', 'dc_channel'),
+    'pos_ki': ConfigParam(1, 'pos_ki', 4, '‰/(rad·s)', 8000.0, 0.0, 1000000.0, 'position PID integral gain', 'dc_channel'),
+    'pos_kd': ConfigParam(2, 'pos_kd', 4, '‰·s/rad', 40.0, 0.0, 10000.0, 'position PID derivative gain (on measurement)', 'dc_channel'),
+    'cur_kp': ConfigParam(3, 'cur_kp', 4, '‰/A', 150.0, 0.0, 100000.0, 'current PID proportional gain', 'dc_channel'),
+    'cur_ki': ConfigParam(4, 'cur_ki', 4, '‰/(A·s)', 10000.0, 0.0, 10000000.0, 'current PID integral gain', 'dc_channel'),
+    'pos_min': ConfigParam(5, 'pos_min', 4, 'rad', -1.6, -3.2, 3.2, 'lower joint limit', 'dc_channel'),
+    'pos_max': ConfigParam(6, 'pos_max', 4, 'rad', 1.6, -3.2, 3.2, 'upper joint limit', 'dc_channel'),
+    'current_limit': ConfigParam(7, 'current_limit', 4, 'A', 1.6, 0.0, 3.0, 'filtered current above which the joint faults (the current monitor is noisy above 1.6 A, thesis 5.2.3)', 'dc_channel'),
+    'counts_per_rad': ConfigParam(8, 'counts_per_rad', 4, 'counts/rad', 148.97, 1.0, 100000.0, 'encoder counts per joint radian: 12 counts per motor turn (both edges, both channels) x 78:1 / 2π for a direct drive', 'dc_channel'),
     'torque_i0': ConfigParam(9, 'torque_i0', 1, 'A', 0.12, 0.0, 1.0, 'eq 5.5 intercept: no-load current'),
     'torque_k': ConfigParam(10, 'torque_k', 1, 'A/(N·m)', 6.2203, 0.1, 100.0, 'eq 5.5 slope: 0.061 A per kgf·mm = 6.2203 A per N·m'),
     'torque_deadzone': ConfigParam(11, 'torque_deadzone', 1, 'N·m', 0.01267, 0.0, 0.5, 'eq 5.6: torque targets below this give no drive'),
@@ -209,13 +210,13 @@ CONFIG = {
     'link_timeout': ConfigParam(15, 'link_timeout', 1, 's', 0.5, 0.05, 60.0, 'host silence after which the board enters its safe state'),
     'safe_state': ConfigParam(16, 'safe_state', 1, 'enum SafeState', 0.0, 0.0, 1.0, 'what the board does when the host falls silent: 0 hold position with safe_current, 1 outputs off'),
     'safe_current': ConfigParam(17, 'safe_current', 1, 'A', 0.3, 0.0, 1.6, 'current limit while holding in the safe state'),
-    'servo_us_zero': ConfigParam(18, 'servo_us_zero', 4, 'µs', 500.0, 500.0, 2500.0, 'servo pulse at 0 rad (SG90: 500 µs is one end of its 180° travel, where the finger is extended)'),
-    'servo_us_per_rad': ConfigParam(19, 'servo_us_per_rad', 4, 'µs/rad', 636.62, -2000.0, 2000.0, 'servo pulse change per rad (SG90: 2000 µs over π rad)'),
-    'accel_zero': ConfigParam(20, 'accel_zero', 6, 'counts', 337.92, 0.0, 1023.0, 'ADXL335 reading at 0 g per axis: Vs/2 = 1.65 V at 5 V / 1024 counts'),
-    'accel_scale': ConfigParam(21, 'accel_scale', 6, 'm/s² per count', 0.15961, 0.01, 1.0, 'ADXL335 scale per axis: 4.883 mV per count / 300 mV per g x 9.80665 m/s² per g'),
+    'servo_us_zero': ConfigParam(18, 'servo_us_zero', 4, 'µs', 500.0, 500.0, 2500.0, 'servo pulse at 0 rad (SG90: 500 µs is one end of its 180° travel, where the finger is extended)', 'servo_channel'),
+    'servo_us_per_rad': ConfigParam(19, 'servo_us_per_rad', 4, 'µs/rad', 636.62, -2000.0, 2000.0, 'servo pulse change per rad (SG90: 2000 µs over π rad)', 'servo_channel'),
+    'accel_zero': ConfigParam(20, 'accel_zero', 6, 'counts', 337.92, 0.0, 1023.0, 'ADXL335 reading at 0 g per axis: Vs/2 = 1.65 V at 5 V / 1024 counts', 'accel_axis'),
+    'accel_scale': ConfigParam(21, 'accel_scale', 6, 'm/s² per count', 0.15961, 0.01, 1.0, 'ADXL335 scale per axis: 4.883 mV per count / 300 mV per g x 9.80665 m/s² per g', 'accel_axis'),
     'accel_rate': ConfigParam(22, 'accel_rate', 1, 'Hz', 500.0, 50.0, 1000.0, 'ADXL335 sample rate of all six axes'),
-    'thermal_i_cont': ConfigParam(23, 'thermal_i_cont', 4, 'A', 0.63, 0.05, 3.0, 'continuous current the motor sustains (nominal current, thesis 3.3.3)'),
-    'thermal_tau': ConfigParam(24, 'thermal_tau', 4, 's', 60.0, 1.0, 3600.0, 'thermal time constant of the I2t model'),
+    'thermal_i_cont': ConfigParam(23, 'thermal_i_cont', 4, 'A', 0.63, 0.05, 3.0, 'continuous current the motor sustains (nominal current, thesis 3.3.3)', 'dc_channel'),
+    'thermal_tau': ConfigParam(24, 'thermal_tau', 4, 's', 60.0, 1.0, 3600.0, 'thermal time constant of the I2t model', 'dc_channel'),
     'encoder_fault_pwm': ConfigParam(25, 'encoder_fault_pwm', 1, '‰', 400.0, 50.0, 1000.0, 'drive above which a motor must produce encoder counts'),
     'encoder_fault_time': ConfigParam(26, 'encoder_fault_time', 1, 's', 0.3, 0.05, 10.0, 'how long strong drive may go without counts before an encoder fault'),
     'journal_interval': ConfigParam(27, 'journal_interval', 1, 's', 30.0, 1.0, 3600.0, 'shortest time between two joint-state journal records while joints move'),

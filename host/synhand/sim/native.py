@@ -14,7 +14,9 @@ import sys
 import threading
 from pathlib import Path
 
-ROLES = {"fingers": 1, "thumb": 2}
+from synhand.protocol.roles import ROLES as _ROLE_NAMES, role_value
+
+ROLES = {r: role_value(r) for r in _ROLE_NAMES}
 ROLE_NAMES = {v: k for k, v in ROLES.items()}
 
 _REPO = Path(__file__).resolve().parents[3]

@@ -5,7 +5,7 @@ import urllib.parse
 
 from serial.serialutil import SerialException
 
-ROLES = ("fingers", "thumb")
+from synhand.protocol.roles import ROLES
 
 
 def parse_board_url(url: str, scheme: str) -> tuple[str, dict]:
