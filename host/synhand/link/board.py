@@ -19,9 +19,10 @@ from typing import Any, Callable
 
 import serial
 
-from synhand.link.errors import BoardGone, BoardNack, BoardTimeout, SchemaMismatch
+from synhand.link.errors import BoardGone, BoardNack, BoardTimeout, NoBoard, SchemaMismatch, WrongBoard
 from synhand.protocol import generated as g
 from synhand.protocol.codec import Frame, FrameDecoder, encode_frame
+from synhand.protocol.roles import role_name
 
 log = logging.getLogger("synhand.link")
 
@@ -126,7 +127,12 @@ class Board:
     # ------------------------------------------------------------------ lifecycle
     def open(self) -> BoardInfo:
         self._closing.clear()
-        self._ser = self._open_port()
+        try:
+            self._ser = self._open_port()
+        except (serial.SerialException, OSError, ValueError) as e:
+            # pyserial wraps the OS error in its own text: say the OS's reason once
+            reason = getattr(e.__context__, "strerror", None) or getattr(e, "strerror", None) or str(e)
+            raise NoBoard(f"{self.port}: cannot open: {reason}") from e
         self._connected.set()
         self._reader = threading.Thread(target=self._read_loop, name=f"synhand-rx-{self.port}", daemon=True)
         self._reader.start()
@@ -196,12 +202,9 @@ class Board:
                                + " - is it a synhand board, at the right baud rate, with its firmware flashed?")
         fw = (r["fw_major"], r["fw_minor"], r["fw_patch"])
         check_schema(r["schema_hash"], fw, self.port)
-        try:
-            role = g.Role(r["role"]).name.lower()
-        except ValueError:
-            role = f"unknown({r['role']})"
+        role = role_name(r["role"])
         if self.expect_role and role != self.expect_role:
-            raise SchemaMismatch(f"{self.port}: expected the {self.expect_role} board, found the {role} board")
+            raise WrongBoard(f"{self.port}: expected the {self.expect_role} board, found the {role} board")
         try:
             cause = g.ResetCause(r["reset_cause"]).name.lower()
         except ValueError:

@@ -33,3 +33,12 @@ class BoardNack(BoardError):
 
 class SchemaMismatch(BoardError):
     """Board and host were built from different protocol definitions."""
+
+
+class NoBoard(BoardError):
+    """No board where one was asked for: the port does not exist, cannot be opened, or no
+    board of the role needed is among the ports."""
+
+
+class WrongBoard(BoardError):
+    """A board answered, but not the one asked for (another role, or two of one role)."""
