@@ -15,55 +15,58 @@ SI units throughout (m, rad, N, N·m, A, s); :mod:`.units` is where the
 thesis' kgf·mm, mN·m and grams are converted.
 """
 
-from . import units
-from .actuation import (joint_to_motor_angle, joint_to_motor_torque, motor_current, motor_to_joint_angle,
-                        motor_to_joint_torque, motor_torque_from_current, split_by_board, tendon_joint_torque,
-                        tendon_servo_torque, torque_window)
-from .calibration import (AccelCalibration, DHFit, JointCalibration, calibrate_accelerometer, fit_dh,
-                          fit_joint_calibration, pair_offset)
-from .cycle import ControlCycle, CycleResult
-from .dataset import GraspDataset, ObjectInfo, dataset_from_frame, load_dataset, load_objects, save_dataset
-from .errors import (CalibrationError, DatasetError, EigengraspRangeError, HandModelError, ModelLayerError,
-                     SynergyModelError, TorqueMultiplierError, UnknownObjectError)
-from .estimation import JointVelocityEstimator
-from .grasp import check_multiplier, grasp_matrix, robot_contact_forces, uniform_torques
-from .handmodel import HandModel, load_hand
-from .kinematics import Kinematics, forward_kinematics, hand_jacobian
-from .mapping import (dls_pinv, dls_step, human_reference_points, map_feature_path, map_point_motion,
-                      mapping_step, solve_ik, sphere_matrix)
-from .plan import GraspTarget, GraspTorques, eigengrasp_target, grasp_torques, plan_grasp
-from .quality import GraspQuality, grasp_quality
-from .schema import FEATURES, FORCE_SITES, PHASES, POSITION_SITES
-from .sensors import adc_step_acceleration, counts_to_acceleration
-from .sphere import Sphere, bounding_sphere, exact_sphere, ritter_sphere
-from .synergy import (SynergyModel, calinski_harabasz, confusion_matrix, lda, macro_f1, pca, split_per_class,
-                      zscore)
-from .synthetic import SyntheticConfig, generate_dataset, load_sample, write_sample
+# The names below are imported on first use (PEP 562), so that `import synhand.model.handmodel` or the
+# CLI's start-up does not pay for scipy, the synergy fit or filterpy when it needs none of them.
+from __future__ import annotations
 
-__all__ = [
-    "units",
-    # dataset
-    "GraspDataset", "ObjectInfo", "load_dataset", "load_objects", "dataset_from_frame", "save_dataset",
-    "FEATURES", "FORCE_SITES", "POSITION_SITES", "PHASES",
-    "SyntheticConfig", "generate_dataset", "load_sample", "write_sample",
-    # synergy
-    "SynergyModel", "zscore", "pca", "lda", "calinski_harabasz", "confusion_matrix", "macro_f1", "split_per_class",
-    # hand and kinematics
-    "HandModel", "load_hand", "Kinematics", "forward_kinematics", "hand_jacobian",
-    # mapping and grasp
-    "Sphere", "bounding_sphere", "ritter_sphere", "exact_sphere", "sphere_matrix", "map_point_motion",
-    "mapping_step", "map_feature_path", "dls_pinv", "dls_step", "solve_ik", "human_reference_points",
-    "grasp_matrix", "robot_contact_forces", "uniform_torques", "check_multiplier",
-    "GraspTarget", "GraspTorques", "plan_grasp", "eigengrasp_target", "grasp_torques",
-    "ControlCycle", "CycleResult", "GraspQuality", "grasp_quality",
-    # actuation and sensors
-    "motor_current", "motor_torque_from_current", "torque_window", "joint_to_motor_torque", "motor_to_joint_torque",
-    "joint_to_motor_angle", "motor_to_joint_angle", "tendon_joint_torque", "tendon_servo_torque", "split_by_board",
-    "adc_step_acceleration", "counts_to_acceleration",
-    # calibration and estimation
-    "JointCalibration", "fit_joint_calibration", "DHFit", "fit_dh", "AccelCalibration", "calibrate_accelerometer",
-    "pair_offset", "JointVelocityEstimator",
-    # errors
-    "ModelLayerError", "DatasetError", "UnknownObjectError", "SynergyModelError", "EigengraspRangeError",
-    "HandModelError", "TorqueMultiplierError", "CalibrationError",
-]
+import importlib
+
+_EXPORTS = {
+    "GraspDataset": "dataset", "ObjectInfo": "dataset", "load_dataset": "dataset", "load_objects": "dataset",
+    "dataset_from_frame": "dataset", "save_dataset": "dataset",
+    "FEATURES": "schema", "FORCE_SITES": "schema", "POSITION_SITES": "schema", "PHASES": "schema",
+    "SyntheticConfig": "synthetic", "generate_dataset": "synthetic", "load_sample": "synthetic",
+    "write_sample": "synthetic",
+    "SynergyModel": "synergy", "zscore": "synergy", "pca": "synergy", "lda": "synergy",
+    "calinski_harabasz": "synergy", "confusion_matrix": "synergy", "macro_f1": "synergy",
+    "split_per_class": "synergy",
+    "HandModel": "handmodel", "load_hand": "handmodel",
+    "Kinematics": "kinematics", "forward_kinematics": "kinematics", "hand_jacobian": "kinematics",
+    "Sphere": "sphere", "bounding_sphere": "sphere", "ritter_sphere": "sphere", "exact_sphere": "sphere",
+    "sphere_matrix": "mapping", "map_point_motion": "mapping", "mapping_step": "mapping",
+    "map_feature_path": "mapping", "dls_pinv": "mapping", "dls_step": "mapping", "solve_ik": "mapping",
+    "human_reference_points": "mapping",
+    "grasp_matrix": "grasp", "robot_contact_forces": "grasp", "uniform_torques": "grasp",
+    "check_multiplier": "grasp",
+    "GraspTarget": "plan", "GraspTorques": "plan", "plan_grasp": "plan", "eigengrasp_target": "plan",
+    "grasp_torques": "plan",
+    "ControlCycle": "cycle", "CycleResult": "cycle",
+    "GraspQuality": "quality", "grasp_quality": "quality",
+    "motor_current": "actuation", "motor_torque_from_current": "actuation", "torque_window": "actuation",
+    "joint_to_motor_torque": "actuation", "motor_to_joint_torque": "actuation", "joint_to_motor_angle": "actuation",
+    "motor_to_joint_angle": "actuation", "tendon_joint_torque": "actuation", "tendon_servo_torque": "actuation",
+    "split_by_board": "actuation",
+    "adc_step_acceleration": "sensors", "counts_to_acceleration": "sensors",
+    "JointCalibration": "calibration", "fit_joint_calibration": "calibration", "DHFit": "calibration",
+    "fit_dh": "calibration", "AccelCalibration": "calibration", "calibrate_accelerometer": "calibration",
+    "pair_offset": "calibration",
+    "JointVelocityEstimator": "estimation",
+    "ModelLayerError": "errors", "DatasetError": "errors", "UnknownObjectError": "errors",
+    "SynergyModelError": "errors", "EigengraspRangeError": "errors", "HandModelError": "errors",
+    "TorqueMultiplierError": "errors", "CalibrationError": "errors",
+}
+
+__all__ = ["units", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    if name == "units" or name in _EXPORTS:
+        module = importlib.import_module(f".{_EXPORTS.get(name, name)}", __name__)
+        value = module if name == "units" else getattr(module, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
