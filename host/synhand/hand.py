@@ -11,25 +11,101 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
 from typing import Callable
 
 import numpy as np
 
-from synhand.link import Board, BoardError, find_boards
+from synhand.link import Board, BoardError, NoBoard
+from synhand.link import ports as link_ports
 from synhand.model.actuation import joint_to_motor_torque
 from synhand.model.handmodel import HandModel, load_hand
 from synhand.protocol import generated as g
 from synhand.protocol.faults import fault_names
 
-ROLES = ("fingers", "thumb")
 POS_LSB = g.CONSTANTS["position_lsb_rad"]
 TORQUE_LSB = g.CONSTANTS["torque_lsb_nm"]
-MODES = {"off": g.Mode.OFF, "position": g.Mode.POSITION, "torque": g.Mode.TORQUE}
+CURRENT_LSB = g.CONSTANTS["current_lsb_a"]
+MODES = {m.name.lower(): m for m in g.Mode}
+MODE_NAMES = {int(m): m.name.lower() for m in g.Mode}
 
 
 class HandError(Exception):
     """The hand cannot do what was asked (a board missing, a joint unknown, a fault)."""
+
+
+class HandInputError(HandError, ValueError):
+    """A value the hand refuses before sending anything: outside a joint's limits, not finite,
+    a joint that has no such mode."""
+
+
+class HandFaulted(HandError):
+    """A board has faults latched or is not running: motion would be refused or unsafe."""
+
+
+@dataclass(frozen=True)
+class JointState:
+    """One joint's latest telemetry."""
+    name: str
+    board: str
+    kind: str                  # "dc" or "servo"
+    q_rad: float
+    current_a: float           # filtered motor current, signed by drive direction (DC joints)
+    motor_torque_nm: float     # motor torque estimated from the current, eq 5.5 (DC joints)
+    mode: str                  # off, position or torque ("position" for a servo, "unknown" before telemetry)
+    pwm_permille: float        # drive, ‰ of full scale (DC joints)
+    heat_pct: float            # the I²t model's heat, % of its trip level (DC joints)
+    t_s: float | None          # when the board sampled it, on the host's time.monotonic() clock
+
+
+class Measured(Mapping):
+    """Hand.measured(): named per joint, and a mapping of arrays in model joint order."""
+
+    KEYS = {"q": "q_rad", "current": "current_a", "motor_torque": "motor_torque_nm"}
+
+    def __init__(self, joints: tuple[JointState, ...]):
+        self.joints: dict[str, JointState] = {j.name: j for j in joints}
+        self._arrays = {k: np.array([getattr(j, f) for j in joints], dtype=float) for k, f in self.KEYS.items()}
+
+    # the mapping: m["q"], m["current"], m["motor_torque"]
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self._arrays[key]
+
+    def __iter__(self):
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
+
+    # by name: m.index_mcp.q_rad; and m.q_rad, m.current_a, m.motor_torque_nm as arrays
+    def __getattr__(self, name: str):
+        d = self.__dict__
+        if "joints" in d and name in d["joints"]:
+            return d["joints"][name]
+        if "_arrays" in d and name in self.KEYS.values():
+            return d["_arrays"][next(k for k, f in self.KEYS.items() if f == name)]
+        raise AttributeError(f"no joint or field {name!r}; joints: {', '.join(d.get('joints', {}))}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.joints) | set(self.KEYS.values()))
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.joints)
+
+    def as_dict(self) -> dict[str, dict]:
+        """{joint: {q_rad, current_a, ...}}, JSON-ready (NaN as None)."""
+        def clean(v):
+            return None if isinstance(v, float) and math.isnan(v) else v
+        return {n: {k: clean(v) for k, v in asdict(j).items() if k != "name"} for n, j in self.joints.items()}
+
+    def __repr__(self) -> str:
+        rows = [f"{j.name:10} {j.board:7} {j.mode:8} q {j.q_rad:+.4f} rad" +
+                (f"  {j.current_a:+.3f} A  {j.motor_torque_nm * 1e3:+.2f} mN·m  heat {j.heat_pct:.0f} %"
+                 if j.kind == "dc" else "") for j in self.joints.values()]
+        return "Measured(\n  " + "\n  ".join(rows) + "\n)"
 
 
 @dataclass
@@ -40,33 +116,24 @@ class HandFault:
     t: float = field(default_factory=time.monotonic)
 
 
-def default_ports(sim_seed: int = 1, sim_options: str = "") -> dict[str, str]:
-    """The Megas attached (their roles found by handshake), else the simulated boards."""
-    real = [p.device for p in find_boards() if p.kind in ("genuine", "clone")]
-    if not real:
-        q = f"?seed={sim_seed}" + (f"&{sim_options}" if sim_options else "")
-        return {r: f"sim://{r}{q}" for r in ROLES}
-    found = {}
-    for dev in real:
-        try:
-            with Board(dev, heartbeat_s=None) as b:
-                found[b.info.role] = dev
-        except BoardError:
-            continue
-    return found
-
-
 class Hand:
-    def __init__(self, ports: dict[str, str] | None = None, model: HandModel | None = None, *,
+    """The hand over its boards. `ports`: {role: url}, or [ROLE=]URL texts / PortSpecs whose
+    roles the boards' handshakes tell, or None: the Megas attached, else the simulated boards
+    (link.ports.board_ports decides, as for every CLI command)."""
+
+    def __init__(self, ports=None, model: HandModel | None = None, *,
                  sim_seed: int = 1, telemetry_hz: int = 250, configure: bool = True,
                  roles: tuple[str, ...] | None = None, **board_kw):
         self.model = model or load_hand()
-        self.ports = ports or default_ports(sim_seed)
         self.roles = tuple(roles or self.model.board_map())
-        missing = [r for r in self.roles if r not in self.ports]
-        if missing:
-            raise HandError(f"no port for the {' and '.join(missing)} board(s); found: "
-                            f"{', '.join(f'{r}={p}' for r, p in self.ports.items()) or 'none'}")
+        self.port_specs = link_ports.board_ports(ports, roles=self.roles, sim_seed=sim_seed)
+        # {role: url}: the asserted roles now, every board's once open() has heard its HELLO
+        self.ports = {s.role: s.url for s in self.port_specs if s.role}
+        if all(s.role for s in self.port_specs):
+            missing = [r for r in self.roles if r not in self.ports]
+            if missing:
+                raise NoBoard(f"no port for the {' and '.join(missing)} board; given: "
+                              f"{', '.join(map(str, self.port_specs)) or 'none'}")
         self.boards: dict[str, Board] = {}
         self.telemetry_hz = telemetry_hz
         self.configure = configure
@@ -75,33 +142,19 @@ class Hand:
         self._faults: list[HandFault] = []
         self._lock = threading.Lock()
         self._map = self.model.board_map()
-        self.simulated = all(p.startswith("sim") for p in self.ports.values())
+        self.simulated = all(link_ports.is_simulated(s.url) for s in self.port_specs)
 
     # ------------------------------------------------------------------ lifecycle
     def open(self) -> "Hand":
         if self.boards:
             raise HandError("the hand is already open")
-        errors: dict[str, Exception] = {}
-
-        def open_one(role):
-            b = Board(self.ports[role], expect_role=role, **self._board_kw)
-            try:
-                b.open()
-                self.boards[role] = b
-            except Exception as e:
-                errors[role] = e
-
-        threads = [threading.Thread(target=open_one, args=(r,)) for r in self.roles]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        if errors:
-            self.close()
-            role, e = next(iter(errors.items()))
-            if isinstance(e, BoardError):
-                raise e
-            raise HandError(f"the {role} board ({self.ports[role]}): {e}") from e
+        try:
+            self.boards = link_ports.open_boards(self.port_specs, self.roles, **self._board_kw)
+        except BoardError:
+            raise
+        except Exception as e:
+            raise HandError(f"opening the boards ({', '.join(map(str, self.port_specs))}): {e}") from e
+        self.ports = {r: b.port for r, b in self.boards.items()}
         for role, b in self.boards.items():
             b.subscribe(lambda f, role=role: self._watch(role, f))
             b.time_sync()
@@ -123,7 +176,7 @@ class Hand:
         self.boards = {}
 
     def __enter__(self) -> "Hand":
-        return self.open()
+        return self if self.boards else self.open()
 
     def __exit__(self, *exc) -> None:
         self.close()
@@ -140,6 +193,53 @@ class Hand:
             lo, hi = float(j.lower), float(j.upper)
             b.set_config("pos_min", lo, index=ch)
             b.set_config("pos_max", hi, index=ch)
+
+    # ------------------------------------------------------------------ streams
+    def subscribe(self, callback: Callable[[str, object], None]) -> Callable[[], None]:
+        """callback(role, frame) for every stream frame of every open board (telemetry,
+        accel_bulk, event, board_heartbeat: frame.name, frame.fields by field name), and
+        callback(role, {"link": "lost" | "restored", ...}) for link events. It runs on the
+        boards' reader threads: keep it short. Returns a function that unsubscribes."""
+        undo = [b.subscribe(lambda f, role=role: callback(role, f)) for role, b in self.boards.items()]
+
+        def unsubscribe() -> None:
+            for u in undo:
+                u()
+        return unsubscribe
+
+    @contextmanager
+    def record(self, folder, meta: dict | None = None, *, accel: bool = True):
+        """Records every board's telemetry, accelerometer samples and events into `folder`
+        (the trial recording format: meta.json, joints.csv, accel.csv, events.csv) while the
+        with-block runs, and yields the Recorder (rec.event(...), rec.phase(...)). The
+        recording closes as complete, or as interrupted (Ctrl-C) or failed (any other error,
+        its text the reason) when the block raises."""
+        from synhand.trial.recorder import Recorder
+
+        rec = Recorder(folder, {"boards": {r: b.info.as_dict() for r, b in self.boards.items()}, **(meta or {})})
+        for role, b in self.boards.items():
+            rec.add_clock(role, b)
+        unsubscribe = self.subscribe(rec.on_frame)
+        streaming = [b for b in self.boards.values() if accel and b.info.has_accel]
+        status, reason = "complete", ""
+        try:
+            for b in streaming:
+                b.set_accel_stream(True)
+            yield rec
+        except KeyboardInterrupt:
+            status, reason = "interrupted", "interrupted by the operator (Ctrl-C)"
+            raise
+        except BaseException as e:
+            status, reason = "failed", str(e) or type(e).__name__
+            raise
+        finally:
+            for b in streaming:
+                try:
+                    b.set_accel_stream(False)
+                except BoardError:
+                    pass
+            unsubscribe()
+            rec.close(status, reason)
 
     # ------------------------------------------------------------------ faults
     def on_fault(self, cb: Callable[[HandFault], None]) -> None:
@@ -169,6 +269,23 @@ class Hand:
         elif f.name == "event" and f.fields["code"] == g.EventCode.SAFE_STATE:
             self._raise(HandFault(role, "state", "entered its safe state"))
 
+    def check_faults(self) -> None:
+        """Raises HandFaulted when a board has faults latched or is not running: a board keeps
+        some faults latched while it runs (watchdog_reset, config_invalid, ...), and moving a
+        hand whose board says something went wrong is not what a lab wants."""
+        bad = []
+        for role, b in self.boards.items():
+            f = b.faults()
+            state = g.BoardState(f["state"]).name.lower()
+            if f["latched"]:
+                bad.append(f"the {role} board has faults latched: {', '.join(fault_names(f['latched'], b.info.n_dc))}"
+                           f" (state {state})")
+            elif f["state"] != g.BoardState.RUNNING:
+                bad.append(f"the {role} board is {state}, not running")
+        if bad:
+            raise HandFaulted("; ".join(bad) + ": read them with `synhand faults`, clear them with "
+                              "`synhand faults --clear` once their cause is gone")
+
     # ------------------------------------------------------------------ commands
     def _board(self, role: str) -> Board:
         if role not in self.boards:
@@ -178,31 +295,38 @@ class Hand:
     def set_modes(self, mode: str, joints: list[str] | None = None) -> None:
         """Sets the mode of DC joints (all of them by default)."""
         if mode not in MODES:
-            raise HandError(f"unknown mode {mode!r}: off, position or torque")
+            raise HandInputError(f"unknown mode {mode!r}: off, position or torque")
         names = joints or [j.name for j in self.model.joints if j.kind == "dc"]
         masks: dict[str, int] = {}
         for n in names:
             j = self.model.joint(n)
             if j.kind != "dc":
-                raise HandError(f"{n} is a servo joint: it is always in position mode")
+                raise HandInputError(f"{n} is a servo joint: it is always in position mode")
             masks[j.board] = masks.get(j.board, 0) | (1 << j.channel)
         for role, mask in masks.items():
             self._board(role).command("set_mode", mask=mask, mode=int(MODES[mode]))
 
-    def set_positions(self, q, joints: list[str] | None = None) -> None:
-        """Position targets, rad: a full vector in model order, or values for `joints`."""
+    def check_positions(self, q, joints: list[str] | None = None) -> tuple[list[str], np.ndarray]:
+        """(joint names, q) when every position is finite and within its joint's limits (rad);
+        HandInputError otherwise. Needs no board: a caller can check before opening the hand."""
         q = np.asarray(q, dtype=float)
         names = joints or list(self.model.joint_names)
         if q.shape != (len(names),):
-            raise HandError(f"expected {len(names)} joint positions, got shape {q.shape}")
+            raise HandInputError(f"expected {len(names)} joint positions, got shape {q.shape}")
         if not np.all(np.isfinite(q)):
-            raise HandError("joint positions must be finite numbers (NaN or inf given)")
+            raise HandInputError("joint positions must be finite numbers (NaN or inf given)")
+        for name, v in zip(names, q):
+            j = self.model.joint(name)
+            if not (j.lower - 1e-9 <= v <= j.upper + 1e-9):
+                raise HandInputError(f"{name}: {v:.4f} rad is outside its limits [{j.lower:.4f}, {j.upper:.4f}] rad")
+        return names, q
+
+    def set_positions(self, q, joints: list[str] | None = None) -> None:
+        """Position targets, rad: a full vector in model order, or values for `joints`."""
+        names, q = self.check_positions(q, joints)
         per: dict[str, tuple[int, list[int]]] = {}
         for name, v in zip(names, q):
             j = self.model.joint(name)
-            lo, hi = j.lower, j.upper
-            if not (lo - 1e-9 <= v <= hi + 1e-9):
-                raise HandError(f"{name}: {v:.4f} rad is outside its limits [{lo:.4f}, {hi:.4f}]")
             mask, tgt = per.setdefault(j.board, (0, [0] * 8))
             k = j.channel + (4 if j.kind == "servo" else 0)
             tgt[k] = int(round(v / POS_LSB))
@@ -210,22 +334,35 @@ class Hand:
         for role, (mask, tgt) in per.items():
             self._board(role).command("set_position", mask=mask, target=tgt)
 
-    def set_joint_torques(self, tau: dict[str, float]) -> dict[str, float]:
-        """Joint torques (N·m) for DC joints, sent as motor torques; returns those motor torques."""
+    def check_joint_torques(self, tau: dict[str, float]) -> dict[str, float]:
+        """{joint: motor torque, N·m} for joint torques (N·m) of DC joints that the motors can
+        give: finite, and at most the gearmotor's stall torque at the motor (the board refuses
+        more). HandInputError otherwise. Needs no board."""
         full = np.zeros(self.model.n_joints)
         for n, v in tau.items():
             if not math.isfinite(v):
-                raise HandError(f"{n}: torque must be a finite number")
+                raise HandInputError(f"{n}: torque must be a finite number")
             if self.model.joint(n).kind != "dc":
-                raise HandError(f"{n} is a servo joint: it cannot be torque controlled")
+                raise HandInputError(f"{n} is a servo joint: it cannot be torque controlled")
             full[self.model.joint_index(n)] = v
         motor = joint_to_motor_torque(self.model, full)
-        per: dict[str, tuple[int, list[int]]] = {}
+        stall = self.model.dc.stall_torque
         out = {}
-        for n in tau:
-            j = self.model.joint(n)
+        for n, v in tau.items():
             m = float(motor[self.model.joint_index(n)])
+            if abs(m) > stall:
+                limit = stall * abs(v / m)
+                raise HandInputError(f"{n}: {v:g} N·m at the joint is {m:.3f} N·m at the motor, beyond its stall "
+                                     f"torque {stall:.3f} N·m: the joint takes at most ±{limit:.3f} N·m")
             out[n] = m
+        return out
+
+    def set_joint_torques(self, tau: dict[str, float]) -> dict[str, float]:
+        """Joint torques (N·m) for DC joints, sent as motor torques; returns those motor torques."""
+        out = self.check_joint_torques(tau)
+        per: dict[str, tuple[int, list[int]]] = {}
+        for n, m in out.items():
+            j = self.model.joint(n)
             mask, tgt = per.setdefault(j.board, (0, [0] * 4))
             tgt[j.channel] = int(round(m / TORQUE_LSB))
             per[j.board] = (mask | (1 << j.channel), tgt)
@@ -234,22 +371,33 @@ class Hand:
         return out
 
     # ------------------------------------------------------------------ state
-    def measured(self) -> dict[str, np.ndarray]:
-        """Latest telemetry in model joint order: q (rad), current (A), torque (motor N·m)."""
-        q = np.full(self.model.n_joints, np.nan)
-        cur = np.full(self.model.n_joints, np.nan)
-        tau = np.full(self.model.n_joints, np.nan)
-        for i, j in enumerate(self.model.joints):
+    def measured(self) -> "Measured":
+        """The latest telemetry of every joint: by name (m.joints["index_mcp"].q_rad, or
+        m.index_mcp.q_rad) and as arrays in model joint order (m["q"] rad, m["current"] A,
+        m["motor_torque"] motor N·m). NaN where a board has sent nothing (or for a servo's
+        current and torque, which no sensor measures)."""
+        states = []
+        stamps: dict[str, float | None] = {}
+        for j in self.model.joints:
             b = self.boards.get(j.board)
             t = b.latest.get("telemetry") if b else None
+            nan = math.nan
             if t is None:
+                states.append(JointState(j.name, j.board, j.kind, nan, nan, nan, "unknown", nan, nan, None))
                 continue
+            if j.board not in stamps:
+                stamps[j.board] = b.board_to_host_s(t.fields["board_time_us"])
             k = j.channel + (4 if j.kind == "servo" else 0)
-            q[i] = t.fields["position"][k] * POS_LSB
+            q = t.fields["position"][k] * POS_LSB
             if j.kind == "dc":
-                cur[i] = t.fields["current"][j.channel] * g.CONSTANTS["current_lsb_a"]
-                tau[i] = t.fields["torque"][j.channel] * TORQUE_LSB
-        return {"q": q, "current": cur, "motor_torque": tau}
+                mode = MODE_NAMES.get(t.fields["modes"] >> (2 * j.channel) & 3, "unknown")
+                states.append(JointState(j.name, j.board, j.kind, q, t.fields["current"][j.channel] * CURRENT_LSB,
+                                         t.fields["torque"][j.channel] * TORQUE_LSB, mode,
+                                         float(t.fields["pwm"][j.channel]), float(t.fields["thermal"][j.channel]),
+                                         stamps[j.board]))
+            else:
+                states.append(JointState(j.name, j.board, j.kind, q, nan, nan, "position", nan, nan, stamps[j.board]))
+        return Measured(tuple(states))
 
     def wait_telemetry(self, timeout: float = 2.0) -> None:
         deadline = time.monotonic() + timeout

@@ -31,12 +31,12 @@ def test_status_defaults_to_both_simulated_boards(cli):
 
 def test_config_set_save_survives_the_reset_of_the_next_port_open(cli):
     # Opening a Mega's port resets it: only a saved config is there for the next command.
-    assert cli("config", "set", "pos_kp[1]", "1500", "--save", "--port", "sim://fingers")[0] == 0
-    code, out, _ = cli("config", "get", "pos_kp[1]", "--port", "sim://fingers", "--json")
-    assert code == 0 and json.loads(out)["fingers"]["pos_kp[1]"] == pytest.approx(1500)
+    assert cli("config", "set", "pos_kp[index_mcp]", "1500", "--save", "--port", "sim://fingers")[0] == 0
+    code, out, _ = cli("config", "get", "pos_kp[index_mcp]", "--port", "sim://fingers", "--json")
+    assert code == 0 and json.loads(out)["fingers"]["pos_kp[index_mcp]"] == pytest.approx(1500)
     assert cli("config", "set", "pos_kp[1]", "900", "--port", "sim://fingers")[0] == 0
     code, out, _ = cli("config", "get", "pos_kp[1]", "--port", "sim://fingers", "--json")
-    assert json.loads(out)["fingers"]["pos_kp[1]"] == pytest.approx(1500)  # not saved: gone with the reset
+    assert json.loads(out)["fingers"]["pos_kp[index_mcp]"] == pytest.approx(1500)  # not saved: gone with the reset
 
 
 def test_config_backup_and_restore(cli):
@@ -93,7 +93,7 @@ def test_learn_pose_and_jog(cli):
     (("trial", "run", "--object", "glass bottle", "--multiplier", "nan", "--no-analysis"), 2, "multiplier"),
     (("pose", "--eigengrasp", "25", "0", "--plan-only"), 2, "outside"),
     (("jog", "index_mcp", "--position", "nan"), 2, "finite"),
-    (("jog", "index_mcp", "--position", "5.0"), 1, "outside its limits"),
+    (("jog", "index_mcp", "--position", "5.0"), 2, "outside its limits"),
     (("jog", "no_joint", "--position", "0.1"), 2, "joints"),
     (("status", "--port", "/dev/synhand-no-such-port"), 3, "cannot open"),
 ])
@@ -184,7 +184,7 @@ def test_a_board_that_vanishes_mid_trial_ends_it_safely(cli):
 
 
 def test_trial_batch_runs_in_random_order_and_resumes_without_repeating(cli):
-    argv = ("trial", "batch", "--objects", "glass bottle", "--modes", "synergy", "uniform", "--multipliers", "0.8",
+    argv = ("trial", "batch", "--objects", "glass bottle", "--distributions", "synergy", "uniform", "--multipliers", "0.8",
             "--repetitions", "1", "--perturbation", "1", "--hold", "0.5", "--name", "b1", "--no-analysis")
     code, _, err = cli(*argv)
     assert code in (0, 5), err  # 5: a trial may end early; it is recorded either way

@@ -5,18 +5,20 @@ import json
 from pathlib import Path
 
 from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, emit
+from synhand.cli.help import parser
 from synhand.paths import default_runs_dir
 
 
 def register(sub) -> None:
-    p = sub.add_parser("analyze", help="analyse recorded trials: detection, metrics, paired t-tests, tables, plots",
-                       description="Finds where each perturbation starts and whether (and when) the object dropped, "
-                                   "computes the RMS of |a_wrist| - |a_object| while the grasp held and the % of the "
-                                   "perturbation it held, paired t-tests per object and multiplier (df = n - 1, "
-                                   "Cohen's d_z and d_av), and writes tables (CSV, Markdown) and PNG plots.")
-    p.add_argument("path", nargs="?", default=str(default_runs_dir()), help="a trial folder or a folder of trials")
-    p.add_argument("--out", help="where to write (default: <path>/analysis)")
-    p.add_argument("--json", action="store_true")
+    p = parser(sub, "analyze", help="analyse recorded trials: detection, metrics, paired t-tests, tables, plots",
+               description="Finds where each perturbation starts and whether (and when) the object dropped, "
+                           "computes the RMS of |a_wrist| - |a_object| while the grasp held and the % of the "
+                           "perturbation it held, paired t-tests per object and multiplier (df = n - 1, "
+                           "Cohen's d_z and d_av), and writes tables (CSV, Markdown) and PNG plots.")
+    p.add_argument("path", nargs="?", default=str(default_runs_dir()),
+                   help="a trial folder or a folder of trials (default: $SYNHAND_RUNS, else ./runs)")
+    p.add_argument("--out", metavar="DIR", help="where to write (default: <path>/analysis)")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_analyze)
 
 

@@ -4,44 +4,45 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
 from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, emit
+from synhand.cli.help import number, parser, required, subcommands
 
 
 def register(sub) -> None:
-    p = sub.add_parser("calibrate", help="joint-angle, DH-parameter and accelerometer calibration from measurements")
-    csub = p.add_subparsers(dest="what", metavar="WHAT")
-    csub.required = True
-    a = csub.add_parser("joints", help="a line measured = slope·commanded + offset per joint, with R²",
-                        description="CSV columns: joint, commanded_rad, measured_rad (e.g. from stereo-camera "
-                                    "fiducials, thesis eq 3.15).")
-    a.add_argument("file")
-    a.add_argument("--json", action="store_true")
+    p = parser(sub, "calibrate", help="joint-angle, DH-parameter and accelerometer calibration from measurements")
+    csub = subcommands(p, "what", "WHAT")
+    a = parser(csub, "joints", help="a line measured = slope·commanded + offset per joint, with R²",
+               description="CSV columns: joint, commanded_rad, measured_rad (e.g. from stereo-camera fiducials, "
+                           "thesis eq 3.15).")
+    a.add_argument("file", help="the measurements, CSV")
+    a.add_argument("--json", action="store_true", help="print JSON")
     a.set_defaults(func=cmd_joints)
-    a = csub.add_parser("dh", help="bounded least-squares fit of a finger's DH table to measured fingertips",
-                        description="CSV columns: q0..qN (the finger's joint values, model order of that finger, "
-                                    "rad) and x, y, z (measured fingertip, hand frame, m). Every DH parameter may "
-                                    "move by at most --max-dev-mm (lengths) and --max-dev-deg (angles).")
-    a.add_argument("file")
-    a.add_argument("--finger", required=True, choices=("index", "ring", "thumb"))
-    a.add_argument("--max-dev-mm", type=float, default=5.0)
-    a.add_argument("--max-dev-deg", type=float, default=5.0)
-    a.add_argument("--out", help="write the fitted hand model (TOML text of the DH table as JSON) here")
-    a.add_argument("--json", action="store_true")
+    a = parser(csub, "dh", help="bounded least-squares fit of a finger's DH table to measured fingertips",
+               description="CSV columns: q0..qN (the finger's joint values, model order of that finger, rad) and "
+                           "x, y, z (measured fingertip, hand frame, m). Every DH parameter may move by at most "
+                           "--max-dev-mm (lengths) and --max-dev-deg (angles) (thesis 3.3.5).")
+    a.add_argument("file", help="the measurements, CSV")
+    required(a).add_argument("--finger", required=True, choices=("index", "ring", "thumb"), help="the finger measured")
+    a.add_argument("--max-dev-mm", type=number("mm", ge=0), default=5.0, metavar="MM",
+                   help="largest change of a DH length (a, d), mm")
+    a.add_argument("--max-dev-deg", type=number("°", ge=0), default=5.0, metavar="DEG",
+                   help="largest change of a DH angle (alpha, theta offset), °")
+    a.add_argument("--out", metavar="FILE", help="also write the fit (DH tables before and after, JSON) here")
+    a.add_argument("--json", action="store_true", help="print JSON")
     a.set_defaults(func=cmd_dh)
-    a = csub.add_parser("accel", help="ADXL335 offset and scale from six static poses",
-                        description="CSV with 6 rows in the order +x, -x, +y, -y, +z, -z up, columns "
-                                    "<sensor>_x, <sensor>_y, <sensor>_z in ADC counts (sensor wrist or object). "
-                                    "Prints accel_zero and accel_scale for the board config.")
-    a.add_argument("file")
-    a.add_argument("--sensor", choices=("wrist", "object"), required=True)
-    a.add_argument("--json", action="store_true")
+    a = parser(csub, "accel", help="ADXL335 offset and scale from six static poses",
+               description="CSV with 6 rows in the order +x, -x, +y, -y, +z, -z up, columns <sensor>_x, "
+                           "<sensor>_y, <sensor>_z in ADC counts (sensor wrist or object). Prints accel_zero and "
+                           "accel_scale for the board config.")
+    a.add_argument("file", help="the six readings, CSV")
+    required(a).add_argument("--sensor", choices=("wrist", "object"), required=True, help="which ADXL335")
+    a.add_argument("--json", action="store_true", help="print JSON")
     a.set_defaults(func=cmd_accel)
 
 
-def _read(path: str, cols: list[str]) -> pd.DataFrame:
+def _read(path: str, cols: list[str]):
+    import pandas as pd
+
     try:
         df = pd.read_csv(path)
     except (OSError, ValueError) as e:
@@ -76,6 +77,8 @@ def cmd_joints(args) -> int:
 
 
 def cmd_dh(args) -> int:
+    import numpy as np
+
     from synhand.model import load_hand
     from synhand.model.calibration import fit_dh
 
@@ -119,14 +122,14 @@ def cmd_accel(args) -> int:
         cal = calibrate_accelerometer(df[cols].to_numpy())
     except Exception as e:
         raise CliError(str(e), EXIT_USAGE) from None
-    base = 0 if args.sensor == "wrist" else 3
     scale = 1.0 / cal.scale  # m/s² per count
-    out = {"sensor": args.sensor, "accel_zero": {f"accel_zero[{base + i}]": round(float(cal.b[i]), 3) for i in range(3)},
-           "accel_scale": {f"accel_scale[{base + i}]": round(float(scale[i]), 6) for i in range(3)}}
+    out = {"sensor": args.sensor,
+           "accel_zero": {f"accel_zero[{c}]": round(float(cal.b[i]), 3) for i, c in enumerate(cols)},
+           "accel_scale": {f"accel_scale[{c}]": round(float(scale[i]), 6) for i, c in enumerate(cols)}}
     if args.json:
         emit(out, True)
     else:
-        print(f"{args.sensor}: set on the thumb board with `synhand config set NAME VALUE --save`:")
+        print(f"{args.sensor}: set on its board with `synhand config set NAME VALUE --save`:")
         for k, v in {**out["accel_zero"], **out["accel_scale"]}.items():
             print(f"  {k} {v}")
     return EXIT_OK

@@ -1,43 +1,79 @@
 """cmd_model.py — `learn`, `pose` and `grasp`: the synergy model and the hand's synergy poses."""
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
-from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, emit
-from synhand.cli.cmd_move import add_hand_args, open_hand
+from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, add_port_args, emit, open_hand
+from synhand.cli.exitcodes import for_status
 from synhand.paths import default_model_path
 
 
+DISTRIBUTIONS = ("synergy", "uniform")  # the torque distribution (thesis eqs 3.12, 4.3, 4.4)
+
+
+def add_distribution_args(p, *, many: bool = False) -> None:
+    """--distribution(s) and --multiplier(s): how a grasp's torque is shared and how much of it."""
+    from synhand.cli.help import number
+
+    mult = number("", gt=0, le=1)
+    if many:
+        p.add_argument("--distributions", nargs="+", choices=DISTRIBUTIONS, default=list(DISTRIBUTIONS),
+                       metavar="D", help="torque distributions to compare: synergy (the force synergy, eq 3.12) "
+                                         "and/or uniform (the same net torque shared equally, eqs 4.3, 4.4)")
+        p.add_argument("--multipliers", nargs="+", type=mult, default=[0.4, 0.5, 0.6, 0.7, 0.8, 0.9], metavar="C",
+                       help="torque multipliers c, dimensionless, each in (0, 1] (eq 4.4; thesis hardware 0.4-0.9)")
+    else:
+        p.add_argument("--distribution", choices=DISTRIBUTIONS, default="synergy",
+                       help="torque distribution: synergy (the force synergy, eq 3.12) or uniform (the same net "
+                            "torque shared equally, eqs 4.3, 4.4)")
+        p.add_argument("--multiplier", type=mult, default=0.6, metavar="C",
+                       help="torque multiplier c, dimensionless, in (0, 1] (eq 4.4)")
+
+
+def add_model_arg(p) -> None:
+    p.add_argument("--model", default=str(default_model_path()), metavar="PATH",
+                   help="synergy model path without suffix (learned from the shipped SYNTHETIC sample if missing)")
+
+
 def register(sub) -> None:
-    p = sub.add_parser("learn", help="learn the synergy model (z-scoring, LDA eigengrasps, classifier) from a dataset",
-                       description="Reads a grasp dataset (CSV, or Parquet with pyarrow) in synhand's schema; "
-                                   "without --dataset, the shipped SYNTHETIC sample. Saves <out>.npz and <out>.json.")
-    p.add_argument("--dataset", help="grasp dataset file (default: the shipped synthetic sample)")
-    p.add_argument("--out", default=str(default_model_path()), help="model path without suffix (default %(default)s)")
-    p.add_argument("--shrinkage", help="LDA shrinkage: a number in [0, 1] or 'auto' (Ledoit-Wolf)")
-    p.add_argument("--json", action="store_true")
+    from synhand.cli.help import number, parser, required
+
+    p = parser(sub, "learn", help="learn the synergy model (z-scoring, LDA eigengrasps, classifier) from a dataset",
+               description="Reads a grasp dataset (CSV, or Parquet with pyarrow) in synhand's schema; without "
+                           "--dataset, the shipped SYNTHETIC sample. Saves <out>.npz and <out>.json.")
+    p.add_argument("--dataset", metavar="FILE", help="grasp dataset file (default: the shipped synthetic sample)")
+    p.add_argument("--out", default=str(default_model_path()), metavar="PATH", help="model path without suffix")
+    p.add_argument("--shrinkage", metavar="S", help="LDA shrinkage, dimensionless: a number in [0, 1], or 'auto' "
+                                                    "(Ledoit-Wolf) (default: none)")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_learn)
 
-    for name, helptext in (("pose", "move the hand to an object's synergy pose, or to eigengrasp amplitudes"),
-                           ("grasp", "pose for an object, then squeeze it with synergy or uniform torques")):
-        p = sub.add_parser(name, help=helptext)
-        p.add_argument("--object", help="an object of the model, e.g. 'glass bottle'")
-        if name == "pose":
-            p.add_argument("--eigengrasp", nargs="+", type=float, metavar="A",
-                           help="amplitudes a1 a2 ... of the first eigengrasps, each in [-20, 20] (eq 3.2)")
-            p.add_argument("--plan-only", action="store_true", help="compute and print, do not move the hand")
-        else:
-            p.add_argument("--mode", choices=("synergy", "uniform"), default="synergy")
-            p.add_argument("--multiplier", type=float, default=0.6, help="torque multiplier c in (0, 1] (eq 4.4)")
-            p.add_argument("--hold", type=float, default=3.0, help="seconds to hold the grasp")
-        p.add_argument("--model", default=str(default_model_path()), help="synergy model path")
-        p.add_argument("--json", action="store_true")
-        add_hand_args(p)
-        p.set_defaults(func=cmd_pose if name == "pose" else cmd_grasp)
+    p = parser(sub, "pose", help="move the hand to an object's synergy pose, or to eigengrasp amplitudes",
+               description="Plans the synergy pose for --object (eq 4.5, virtual-sphere mapping eqs 4.6-4.8) or "
+                           "for eigengrasp amplitudes, prints the class the classifier gives it, and moves the "
+                           "hand there (not with --plan-only). Give --object or --eigengrasp.")
+    p.add_argument("--object", metavar="NAME", help="an object of the model, e.g. 'glass bottle'")
+    p.add_argument("--eigengrasp", nargs="+", type=number(""), metavar="A",
+                   help="amplitudes a1 a2 ... of the first eigengrasps, dimensionless, each in [-20, 20] (eq 3.2)")
+    p.add_argument("--plan-only", action="store_true", help="compute and print, do not move the hand")
+    add_model_arg(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    add_port_args(p)
+    p.set_defaults(func=cmd_pose)
+
+    p = parser(sub, "grasp", help="pose for an object, then squeeze it with the synergy or uniform torque distribution",
+               description="The trial's first phases only (poses, torque, hold), without perturbation or "
+                           "recording kept.")
+    required(p).add_argument("--object", required=True, metavar="NAME", help="an object of the model, e.g. 'glass bottle'")
+    add_distribution_args(p)
+    p.add_argument("--hold", type=number("s", gt=0), default=3.0, metavar="S", help="how long to hold the grasp, s")
+    add_model_arg(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    add_port_args(p)
+    p.set_defaults(func=cmd_grasp)
 
 
 def load_or_learn(path: str | Path, quiet: bool = False):
@@ -56,14 +92,26 @@ def load_or_learn(path: str | Path, quiet: bool = False):
 
 
 def cmd_learn(args) -> int:
+    import numpy as np
+
     from synhand import model as sm
 
     t0 = time.perf_counter()
-    ds = sm.load_dataset(args.dataset) if args.dataset else sm.load_sample()
     shrink = None
-    if args.shrinkage is not None:
-        shrink = args.shrinkage if args.shrinkage == "auto" else float(args.shrinkage)
-    syn = sm.SynergyModel.fit(ds, shrinkage=shrink)
+    if args.shrinkage is not None and args.shrinkage != "auto":
+        try:
+            shrink = float(args.shrinkage)
+        except ValueError:
+            shrink = math.nan
+        if not 0 <= shrink <= 1:
+            raise CliError(f"--shrinkage: {args.shrinkage!r} is not a number in [0, 1] or 'auto'", EXIT_USAGE)
+    elif args.shrinkage == "auto":
+        shrink = "auto"
+    try:
+        ds = sm.load_dataset(args.dataset) if args.dataset else sm.load_sample()
+        syn = sm.SynergyModel.fit(ds, shrinkage=shrink)
+    except sm.ModelLayerError as e:
+        raise CliError(f"--dataset: {e}", EXIT_USAGE) from None
     ev = syn.evaluate(ds)
     syn = syn.with_metrics(macro_f1=ev["macro_f1"], accuracy=ev["accuracy"])
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -106,6 +154,8 @@ def _target(args, syn, hand_model):
 
 
 def _pose_report(syn, hand_model, target) -> dict:
+    import numpy as np
+
     predicted, post = syn.classify(target.features)
     return {"target": target.name, "predicted_class": predicted, "posterior": round(float(np.max(post)), 4),
             "q_target_rad": {n: round(float(v), 4) for n, v in zip(hand_model.joint_names, target.q_target)},
@@ -113,6 +163,8 @@ def _pose_report(syn, hand_model, target) -> dict:
 
 
 def cmd_pose(args) -> int:
+    import numpy as np
+
     from synhand import model as sm
 
     syn = load_or_learn(args.model)
@@ -152,20 +204,20 @@ def cmd_grasp(args) -> int:
         raise CliError(f"--multiplier: {e}", EXIT_USAGE) from None
     hm = sm.load_hand()
     target = _target(args, syn, hm)
-    r = sm.ControlCycle(hm, target, mode=args.mode, multiplier=args.multiplier).step(target.q_target)
-    rep = {"object": target.name, "mode": args.mode, "multiplier": args.multiplier,
+    r = sm.ControlCycle(hm, target, args.distribution, multiplier=args.multiplier).step(target.q_target)
+    rep = {"object": target.name, "distribution": args.distribution, "multiplier": args.multiplier,
            "joint_torque_nm": {hm.joint_names[i]: round(float(r.torque_command[i]), 5) for i in hm.torque_joint_indices},
            "motor_torque_mnm": {hm.joint_names[i]: round(float(r.motor_torque_windowed[i]) * 1e3, 3)
                                 for i in hm.torque_joint_indices}}
     import tempfile
     with open_hand(args) as hand:
         runner = TrialRunner(hand, syn, arm_for(hand), tempfile.mkdtemp(prefix="synhand-grasp-"))
-        res = runner.run(TrialParams(target.name, args.mode, args.multiplier, perturbation="none", hold_s=args.hold,
-                                     cool_timeout_s=0))
+        res = runner.run(TrialParams(target.name, args.distribution, args.multiplier, perturbation="none",
+                                     hold_s=args.hold, cool_timeout_s=0))
         rep["status"], rep["reason"], rep["control_rate_hz"] = res.status, res.reason, round(res.control_rate_hz, 1)
     if args.json:
         emit(rep, True)
     else:
-        print(f"grasp {rep['object']} ({args.mode}, c = {args.multiplier}): {rep['status']} {rep['reason']}".rstrip())
+        print(f"grasp {rep['object']} ({args.distribution}, c = {args.multiplier}): {rep['status']} {rep['reason']}".rstrip())
         print("  motor torques after eq 5.6 (mN·m): " + ", ".join(f"{k} {v:.2f}" for k, v in rep["motor_torque_mnm"].items()))
-    return EXIT_OK
+    return for_status(res.status)

@@ -1,54 +1,33 @@
 """cmd_move.py — `jog`: one joint, by position or torque, for diagnosis."""
 from __future__ import annotations
 
-import math
 import time
 
-from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, emit
-from synhand.hand import Hand, default_ports
-
-
-def add_hand_args(p) -> None:
-    p.add_argument("--port", action="append", metavar="ROLE=PORT",
-                   help="a board's port, e.g. fingers=/dev/ttyACM0 or thumb=sim://thumb; default: the Megas "
-                        "attached, else the simulated boards")
-    p.add_argument("--sim-seed", type=int, default=1, help="seed of the simulated boards")
-
-
-def hand_ports(args) -> dict[str, str] | None:
-    if not args.port:
-        return None
-    out = {}
-    for item in args.port:
-        role, sep, port = item.partition("=")
-        if not sep or role not in ("fingers", "thumb"):
-            raise CliError(f"--port takes ROLE=PORT with ROLE fingers or thumb, not {item!r}", EXIT_USAGE)
-        out[role] = port
-    return out
-
-
-def open_hand(args, **kw) -> Hand:
-    """The hand of the command's --port options, to be opened by a with-statement."""
-    ports = hand_ports(args) or default_ports(args.sim_seed)
-    return Hand(ports, **kw)
+from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, add_port_args, emit
+from synhand.cli.help import number, parser
 
 
 def register(sub) -> None:
-    p = sub.add_parser("jog", help="move one joint (position or torque) and report what it did",
-                       description="Diagnostic: drives one joint to a position (rad) or with a motor-side joint "
-                                   "torque (N·m) for --hold seconds, then reports the measured state and switches "
-                                   "the joint off.")
+    p = parser(sub, "jog", help="move one joint (position or torque) and report what it did",
+               description="Diagnostic: drives one joint to a position or with a joint torque for --hold seconds, "
+                           "then reports the measured state and switches the joint off. Values outside the "
+                           "joint's limits (position) or beyond what its motor can give (torque) are refused "
+                           "before anything moves; so is a board with faults latched.")
     p.add_argument("joint", help="a joint of the hand model, e.g. index_mcp")
-    g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--position", type=float, metavar="RAD")
-    g.add_argument("--torque", type=float, metavar="NM", help="joint torque, N·m (DC joints)")
-    p.add_argument("--hold", type=float, default=1.0, metavar="S", help="how long to hold (default 1 s)")
-    p.add_argument("--json", action="store_true")
-    add_hand_args(p)
+    g = p.add_argument_group("required options (one of)").add_mutually_exclusive_group(required=True)
+    g.add_argument("--position", type=number("rad"), metavar="RAD",
+                   help="joint angle target, rad, within the joint's limits (hand model)")
+    g.add_argument("--torque", type=number("N·m"), metavar="NM",
+                   help="joint torque, N·m (DC joints), at most the motor's stall torque through the transmission")
+    p.add_argument("--hold", type=number("s", gt=0, le=60), default=1.0, metavar="S",
+                   help="how long to hold, s, in (0, 60]")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    add_port_args(p)
     p.set_defaults(func=cmd_jog)
 
 
 def cmd_jog(args) -> int:
+    from synhand.hand import Hand
     from synhand.model.handmodel import load_hand
 
     model = load_hand()
@@ -56,12 +35,15 @@ def cmd_jog(args) -> int:
         j = model.joint(args.joint)
     except Exception as e:
         raise CliError(str(e), EXIT_USAGE) from None
-    value = args.position if args.position is not None else args.torque
-    if not math.isfinite(value):
-        raise CliError("the value must be a finite number", EXIT_USAGE)
-    if not (0 < args.hold <= 60):
-        raise CliError("--hold must be in (0, 60] s", EXIT_USAGE)
-    with open_hand(args, roles=(j.board,)) as hand:
+    if args.torque is not None and j.kind != "dc":
+        raise CliError(f"{j.name} is a servo joint: it has no torque mode", EXIT_USAGE)
+    hand = Hand(args.port, model, sim_seed=args.sim_seed, roles=(j.board,))
+    if args.position is not None:
+        hand.check_positions([args.position], [j.name])
+    else:
+        hand.check_joint_torques({j.name: args.torque})
+    with hand:
+        hand.check_faults()
         idx = model.joint_index(j.name)
         hand.wait_telemetry()
         start = hand.measured()["q"][idx]
@@ -70,8 +52,6 @@ def cmd_jog(args) -> int:
                 hand.set_modes("position", [j.name])
             hand.set_positions([args.position], [j.name])
         else:
-            if j.kind != "dc":
-                raise CliError(f"{j.name} is a servo joint: it has no torque mode", EXIT_USAGE)
             hand.set_modes("torque", [j.name])
             hand.set_joint_torques({j.name: args.torque})
         time.sleep(args.hold)

@@ -8,28 +8,34 @@ import threading
 from pathlib import Path
 
 from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError
-from synhand.link.realtime_sim import RealtimeSim, default_eeprom_dir
+from synhand.cli.help import number, parser
+from synhand.protocol.roles import ROLES
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sim", help="run the simulated boards behind ptys and print their ports",
-                       description="Runs the native simulator (the firmware core on simulated boards, with the plant "
-                                   "models) in real time, one pseudo-terminal per board, and prints '<role> <pty>' "
-                                   "per board. Runs until interrupted. Within one process, --port sim://fingers "
-                                   "needs none of this.")
-    p.add_argument("--boards", default="fingers,thumb", help="which boards (default fingers,thumb)")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--eeprom-dir", default=str(default_eeprom_dir()), help="where the boards' EEPROM persists")
-    p.add_argument("--ports-file", help="also write the ports to this file as JSON")
-    p.add_argument("--seconds", type=float, help="stop after this long (default: run until interrupted)")
+    p = parser(sub, "sim", help="run the simulated boards behind ptys and print their ports",
+               description="Runs the native simulator (the firmware core on simulated boards, with the plant "
+                           "models) in real time, one pseudo-terminal per board, and prints '<role> <pty>' per "
+                           "board. Runs until interrupted. Within one process, --port sim://fingers needs none of "
+                           "this.")
+    p.add_argument("--boards", default=",".join(ROLES), metavar="ROLES", help="which boards, comma-separated")
+    p.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the simulated hand")
+    p.add_argument("--eeprom-dir", metavar="DIR",
+                   help="where the boards' EEPROM persists (default: $XDG_CACHE_HOME/synhand/sim)")
+    p.add_argument("--ports-file", metavar="FILE", help="also write the ports to this file as JSON")
+    p.add_argument("--seconds", type=number("s", gt=0), metavar="S",
+                   help="stop after this long, s (default: run until interrupted)")
     p.set_defaults(func=cmd_sim)
 
 
 def cmd_sim(args) -> int:
     roles = args.boards.split(",")
     for b in roles:
-        if b not in ("fingers", "thumb"):
-            raise CliError(f"unknown board {b!r}: expected fingers and/or thumb", EXIT_USAGE)
+        if b not in ROLES:
+            raise CliError(f"unknown board {b!r}: expected {' and/or '.join(ROLES)}", EXIT_USAGE)
+    from synhand.link.realtime_sim import RealtimeSim, default_eeprom_dir
+
+    args.eeprom_dir = args.eeprom_dir or str(default_eeprom_dir())
     Path(args.eeprom_dir).mkdir(parents=True, exist_ok=True)
     sim = RealtimeSim.get(seed=args.seed, eeprom_dir=args.eeprom_dir)
     ports = {r: sim.serve_pty(r) for r in roles}

@@ -1,6 +1,7 @@
 """cmd_trial.py — `trial run` and `trial batch`: unattended grasp trials and their recordings."""
 from __future__ import annotations
 
+import argparse
 import itertools
 import json
 import random
@@ -8,47 +9,59 @@ import sys
 import time
 from pathlib import Path
 
-from synhand.cli.common import EXIT_INTERRUPTED, EXIT_OK, EXIT_REFUSED, EXIT_USAGE, CliError, emit
-from synhand.cli.cmd_model import load_or_learn
-from synhand.cli.cmd_move import add_hand_args, open_hand
+from synhand.cli.common import EXIT_INTERRUPTED, EXIT_REFUSED, EXIT_USAGE, CliError, add_port_args, emit, open_hand
+from synhand.cli.cmd_model import add_distribution_args, add_model_arg, load_or_learn
+from synhand.cli.cmd_perturbation import perturbation_order
+from synhand.cli.exitcodes import for_status, for_statuses
+from synhand.cli.help import number, parser, required, subcommands
 from synhand.cli.progress import Progress
-from synhand.paths import default_model_path, default_runs_dir
+from synhand.paths import default_runs_dir
+
+
+def _perturbation(text: str) -> str:
+    if text in ("full", "none") or (text.isdigit() and int(text) > 0):
+        return text
+    raise argparse.ArgumentTypeError(f"{text!r} is not full, none or a number of moves (1, 2, ...)")
 
 
 def _trial_args(p) -> None:
-    p.add_argument("--perturbation", default="full",
-                   help="full (the thesis' 310 s), none, or the number of moves from the start of the sequence")
-    p.add_argument("--order", default="linear,rotation", help="linear,rotation or rotation,linear")
-    p.add_argument("--hold", type=float, default=5.0, help="seconds of hold before the perturbation (thesis: 20)")
-    p.add_argument("--control-hz", type=float, default=200.0, help="host control loop rate")
-    p.add_argument("--model", default=str(default_model_path()), help="synergy model path")
-    p.add_argument("--runs", default=str(default_runs_dir()), help="where recordings go (default %(default)s)")
+    p.add_argument("--perturbation", type=_perturbation, default="full", metavar="full|none|N",
+                   help="full (the thesis' 310 s sequence), none, or the number of moves from its start")
+    p.add_argument("--order", type=perturbation_order, default="linear,rotation", metavar="ORDER",
+                   help="linear,rotation or rotation,linear (or one of them)")
+    p.add_argument("--hold", type=number("s", ge=0), default=5.0, metavar="S",
+                   help="hold before the perturbation, s (thesis: 20 s)")
+    p.add_argument("--control-hz", type=number("Hz", gt=0), default=200.0, metavar="HZ",
+                   help="host control loop rate, Hz")
+    add_model_arg(p)
+    p.add_argument("--runs", default=str(default_runs_dir()), metavar="DIR",
+                   help="where recordings go (default: $SYNHAND_RUNS, else ./runs; now %(default)s)")
     p.add_argument("--no-analysis", action="store_true", help="skip the analysis after the trial(s)")
-    p.add_argument("--json", action="store_true")
-    add_hand_args(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    add_port_args(p)
 
 
 def register(sub) -> None:
-    p = sub.add_parser("trial", help="run grasp trials (one, or a randomised batch)")
-    tsub = p.add_subparsers(dest="action", metavar="ACTION")
-    tsub.required = True
-    a = tsub.add_parser("run", help="one trial: pose, torque, hold, perturbation, return, cool-down; recorded",
-                        description="Follows the thesis protocol unattended (Ch. 4.3.4, 5.3.2). Ctrl-C ends the trial "
-                                    "safely and keeps the recording.")
-    a.add_argument("--object", required=True)
-    a.add_argument("--mode", choices=("synergy", "uniform"), default="synergy")
-    a.add_argument("--multiplier", type=float, default=0.6, help="torque multiplier c in (0, 1] (eq 4.4)")
-    a.add_argument("--repetition", type=int, default=1)
+    p = parser(sub, "trial", help="run grasp trials (one, or a randomised batch)")
+    tsub = subcommands(p, "action", "ACTION")
+    a = parser(tsub, "run", help="one trial: pose, torque, hold, perturbation, return, cool-down; recorded",
+               description="Follows the thesis protocol unattended (Ch. 4.3.4, 5.3.2). Ctrl-C ends the trial "
+                           "safely and keeps the recording. Exit 0 complete, 6 complete with warnings, 5 failed, "
+                           "130 interrupted.")
+    required(a).add_argument("--object", required=True, metavar="NAME", help="an object of the model, e.g. 'glass bottle'")
+    add_distribution_args(a)
+    a.add_argument("--repetition", type=number("", ge=1, integer=True), default=1, metavar="N",
+                   help="the repetition number recorded with the trial (a count)")
     _trial_args(a)
     a.set_defaults(func=cmd_run)
-    a = tsub.add_parser("batch", help="objects × methods × multipliers × repetitions in random order, resumable",
-                        description="Runs every combination in an order randomised by --seed. Re-running the same "
-                                    "batch (same --name) skips the trials already complete.")
-    a.add_argument("--objects", nargs="+", required=True)
-    a.add_argument("--modes", nargs="+", default=["synergy", "uniform"], choices=("synergy", "uniform"))
-    a.add_argument("--multipliers", nargs="+", type=float, default=[0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
-    a.add_argument("--repetitions", type=int, default=6, help="n per condition (thesis: 5 simulated, 6 hardware)")
-    a.add_argument("--seed", type=int, default=1, help="seed of the randomised order")
+    a = parser(tsub, "batch", help="objects × distributions × multipliers × repetitions in random order, resumable",
+               description="Runs every combination in an order randomised by --seed. Re-running the same batch "
+                           "(same --name) skips the trials already complete.")
+    required(a).add_argument("--objects", nargs="+", required=True, metavar="NAME", help="objects of the model")
+    add_distribution_args(a, many=True)
+    a.add_argument("--repetitions", type=number("", ge=1, integer=True), default=6, metavar="N",
+                   help="trials per condition, a count (thesis: 5 simulated, 6 hardware)")
+    a.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the randomised order")
     a.add_argument("--name", help="batch name (default: batch-<seed>)")
     _trial_args(a)
     a.set_defaults(func=cmd_batch)
@@ -86,14 +99,14 @@ def cmd_run(args) -> int:
     from synhand.trial.runner import TrialError
 
     syn = load_or_learn(args.model)
-    params = _params(args, args.object, args.mode, args.multiplier, args.repetition)
+    params = _params(args, args.object, args.distribution, args.multiplier, args.repetition)
     try:
         params.validate()
         syn.resolve(args.object)
     except Exception as e:
         raise CliError(str(e), EXIT_USAGE) from None
     with open_hand(args) as hand:
-        prog = Progress(f"{args.object} {args.mode} c={args.multiplier}")
+        prog = Progress(f"{args.object} {args.distribution} c={args.multiplier}")
         runner = _runner(args, hand, syn)
         runner.progress = prog
         try:
@@ -125,7 +138,7 @@ def cmd_run(args) -> int:
         if "analysis" in out:
             print(out["analysis_text"])
             print(f"  analysis and plots: {out['analysis']}")
-    return EXIT_OK if res.status == "complete" else EXIT_REFUSED
+    return for_status(res.status)
 
 
 def cmd_batch(args) -> int:
@@ -143,13 +156,13 @@ def cmd_batch(args) -> int:
     name = args.name or f"batch-{args.seed}"
     bdir = Path(args.runs) / name
     bdir.mkdir(parents=True, exist_ok=True)
-    plan = list(itertools.product(objects, args.modes, args.multipliers, range(1, args.repetitions + 1)))
+    plan = list(itertools.product(objects, args.distributions, args.multipliers, range(1, args.repetitions + 1)))
     random.Random(args.seed).shuffle(plan)
     done = _completed(bdir)
     todo = [t for t in plan if _key(*t) not in done]
     (bdir / "batch.json").write_text(json.dumps({"name": name, "seed": args.seed, "plan": [list(t) for t in plan]}, indent=1))
     print(f"batch {name}: {len(plan)} trials, {len(plan) - len(todo)} already complete, {len(todo)} to run", file=sys.stderr)
-    failed = 0
+    statuses = []
     with open_hand(args) as hand:
         runner = _runner(args, hand, syn)
         runner.runs_dir = Path(args.runs)
@@ -163,7 +176,7 @@ def cmd_batch(args) -> int:
                 print(f"synhand: batch interrupted; rerun the same command to resume ({bdir})", file=sys.stderr)
                 return EXIT_INTERRUPTED
             prog.done(f"  {res.status}{': ' + res.reason if res.reason else ''} -> {res.folder.name}")
-            failed += res.status != "complete"
+            statuses.append(res.status)
             if not hand.boards or any(not b.connected for b in hand.boards.values()):
                 raise CliError("a board is gone; the batch stops here (rerun to resume)", EXIT_REFUSED)
             if res.status != "complete" and any(f.kind in ("fault", "link") for f in hand.faults):
@@ -175,7 +188,7 @@ def cmd_batch(args) -> int:
         rep = analyze(bdir, bdir / "analysis")
         print(format_report(rep))
         print(f"analysis: {bdir / 'analysis'}")
-    return EXIT_OK if failed == 0 else EXIT_REFUSED
+    return for_statuses(statuses)
 
 
 def _key(obj, mode, c, rep) -> tuple:

@@ -1,23 +1,27 @@
-"""common.py — what every CLI command shares: exit codes, output, choosing the boards."""
+"""common.py — what every CLI command shares: exit codes, output, the --port option, opening the boards.
+
+Only the standard library at import time: `synhand --help` must not wait for numpy or the link.
+"""
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from contextlib import contextmanager
 from typing import Iterator
 
-from synhand.link import Board, BoardError, BoardGone, BoardNack, BoardTimeout, SchemaMismatch, find_boards
+from synhand.cli.exitcodes import Exit
+from synhand.protocol.roles import ROLES
 
-# Exit codes (documented in docs/cli.md).
-EXIT_OK = 0
-EXIT_ERROR = 1        # anything else that went wrong
-EXIT_USAGE = 2        # bad arguments or input (argparse uses 2 as well)
-EXIT_NO_BOARD = 3     # no board found, or it did not answer
-EXIT_SCHEMA = 4       # board and host speak different protocol versions
-EXIT_REFUSED = 5      # the board refused a command or is faulted
-EXIT_INTERRUPTED = 130
-
-ROLES = ("fingers", "thumb")
+# The codes by name (their table and meanings: exitcodes.py, docs/cli.md).
+EXIT_OK = Exit.OK
+EXIT_ERROR = Exit.ERROR
+EXIT_USAGE = Exit.USAGE
+EXIT_NO_BOARD = Exit.NO_BOARD
+EXIT_SCHEMA = Exit.SCHEMA
+EXIT_REFUSED = Exit.REFUSED
+EXIT_WARNINGS = Exit.WARNINGS
+EXIT_INTERRUPTED = Exit.INTERRUPTED
 
 
 class CliError(Exception):
@@ -33,50 +37,58 @@ def emit(data, as_json: bool, text: str | None = None) -> None:
         print(text if text is not None else data)
 
 
-def add_port_args(p, roles: bool = True) -> None:
-    p.add_argument("--port", action="append", metavar="PORT",
-                   help="a board's serial port or URL (sim://fingers, sim://thumb, /dev/ttyACM0); repeat for "
-                        "both boards. Default: the Megas attached, else the simulated boards")
-    p.add_argument("--sim-seed", type=int, default=1, help="seed of the simulated boards (default 1)")
+def _port(text: str):
+    from synhand.link.ports import PortSpecError, parse_port
+
+    try:
+        return parse_port(text)
+    except PortSpecError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
-def resolve_ports(args, roles: tuple[str, ...] = ROLES) -> list[tuple[str, str | None]]:
-    """(port, expected role or None) for each board the command should talk to."""
-    if args.port:
-        return [(p, None) for p in args.port]
-    real = [p for p in find_boards() if p.kind in ("genuine", "clone")]
-    if real:
-        return [(p.device, None) for p in real]
-    return [(f"sim://{r}?seed={args.sim_seed}", r) for r in roles]
+def add_port_args(p) -> None:
+    """--port [ROLE=]URL (repeatable) and --sim-seed: the same on every command that talks to boards."""
+    p.add_argument("--port", action="append", type=_port, metavar="[ROLE=]URL",
+                   help="a board's serial port or URL; ROLE= (fingers, thumb) asserts which board it is, without "
+                        "it the board's handshake says. E.g. fingers=/dev/ttyACM0, /dev/ttyACM1, sim://thumb. "
+                        "Repeat for both boards. Default: the Megas attached (by USB VID:PID), else the simulated "
+                        "boards")
+    p.add_argument("--sim-seed", type=int, default=1, metavar="N",
+                   help="seed of the simulated boards, also for sim:// URLs given without one (default: %(default)s)")
 
 
-def error_code(e: BaseException) -> int:
-    if isinstance(e, SchemaMismatch):
-        return EXIT_SCHEMA
-    if isinstance(e, (BoardTimeout, BoardGone)):
-        return EXIT_NO_BOARD
-    if isinstance(e, BoardNack):
-        return EXIT_REFUSED
-    if isinstance(e, CliError):
-        return e.code
-    return EXIT_ERROR
+def board_specs(args, roles=ROLES) -> list:
+    """The ports of the command's --port options, else the attached Megas, else simulated `roles`."""
+    from synhand.link import ports
+
+    return ports.board_ports(args.port, roles=roles, sim_seed=args.sim_seed)
 
 
 @contextmanager
-def open_board(port: str, role: str | None = None, **kw) -> Iterator[Board]:
-    b = Board(port, expect_role=role, **kw)
+def open_boards(args, roles: tuple[str, ...] | None = None, **board_kw) -> Iterator[dict]:
+    """{role: Board} for the command's ports (every board found, or those of `roles`), closed after."""
+    from synhand.link import ports
+
+    boards = ports.open_boards(board_specs(args, roles or ROLES), roles, **board_kw)
     try:
-        b.open()
-    except BoardError:
-        raise
-    except Exception as e:  # the port itself could not be opened
-        raise CliError(f"{port}: cannot open: {e}", EXIT_NO_BOARD) from e
-    try:
-        yield b
+        yield boards
     finally:
-        b.close()
+        for b in boards.values():
+            b.close()
+
+
+@contextmanager
+def open_hand(args, *, check_faults: bool = True, **kw) -> Iterator:
+    """The open Hand of the command's --port options. A command that moves the hand refuses
+    (exit 5) while a board has faults latched or is not running."""
+    from synhand.hand import Hand
+
+    with Hand(args.port, sim_seed=args.sim_seed, **kw) as hand:
+        if check_faults:
+            hand.check_faults()
+        yield hand
 
 
 def fail(msg: str, code: int) -> int:
     print(f"synhand: {msg}", file=sys.stderr)
-    return code
+    return int(code)

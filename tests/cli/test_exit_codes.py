@@ -1,0 +1,157 @@
+"""docs/cli.md's exit codes and its table of cases, run as written: the docs and the CLI cannot drift apart."""
+from __future__ import annotations
+
+import _thread
+import errno
+import re
+import shlex
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+
+from synhand.cli.exitcodes import MEANINGS, TRIAL_STATUS, Exit, for_status, for_statuses
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "cli.md"
+
+
+def _table(heading: str) -> list[list[str]]:
+    """The rows of the first table under `## heading`, as lists of cell texts."""
+    text = DOC.read_text()
+    section = text.split(f"\n## {heading}\n", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("|")]
+    cells = [[c.strip() for c in re.split(r"(?<!\\)\|", r)[1:-1]] for r in rows]
+    return [c for c in cells[2:]]  # without the header and its rule
+
+
+def _code(cell: str) -> str:
+    m = re.fullmatch(r"`(.*)`", cell)
+    assert m, f"expected a `code` cell, got {cell!r}"
+    return m.group(1)
+
+
+def test_the_documented_exit_codes_are_the_table():
+    documented = {int(code): meaning for code, meaning in _table("Exit codes")}
+    assert documented == {int(k): v for k, v in MEANINGS.items()}
+    assert set(MEANINGS) == set(Exit)
+
+
+def test_trial_statuses_map_to_their_codes():
+    assert {s: int(c) for s, c in TRIAL_STATUS.items()} == \
+        {"complete": 0, "complete_with_warnings": 6, "failed": 5, "interrupted": 130}
+    assert for_status("no such status") == Exit.ERROR
+    assert for_statuses([]) == Exit.OK
+    assert for_statuses(["complete", "complete_with_warnings"]) == Exit.WARNINGS
+    assert for_statuses(["complete_with_warnings", "failed", "complete"]) == Exit.REFUSED
+    assert for_statuses(["failed", "interrupted"]) == Exit.INTERRUPTED
+
+
+# ---------------------------------------------------------------- what "given" sets up
+@contextmanager
+def _nothing(cli):
+    yield
+
+
+@contextmanager
+def _other_schema(cli):
+    import synhand.link.board as board
+
+    real = board.g.SCHEMA_HASH
+    board.g.SCHEMA_HASH = real ^ 0xFF
+    try:
+        yield
+    finally:
+        board.g.SCHEMA_HASH = real
+
+
+def _sim(cli):
+    from synhand.link.realtime_sim import RealtimeSim
+
+    return RealtimeSim.get(seed=cli.seed)
+
+
+@contextmanager
+def _watchdog_reset(cli):
+    _sim(cli).reset("fingers", 4)  # the reset cause of a watchdog reset (enum ResetCause)
+    yield
+
+
+@contextmanager
+def _disk_full(cli):
+    from synhand.trial import recorder
+
+    real = recorder.Recorder._write
+    calls = {"n": 0}
+
+    def failing(self, stream, row):
+        calls["n"] += 1
+        if calls["n"] > 3000:
+            self.error = OSError(errno.ENOSPC, "No space left on device")
+            return
+        real(self, stream, row)
+
+    recorder.Recorder._write = failing
+    try:
+        yield
+    finally:
+        recorder.Recorder._write = real
+
+
+def _after_trial_started(cli, seconds: float, action) -> threading.Thread:
+    def run():
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not list((cli.tmp / "runs").glob("*/events.csv")):
+            time.sleep(0.1)
+        time.sleep(seconds)
+        action()
+
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    return t
+
+
+@contextmanager
+def _unplugged(cli):
+    t = _after_trial_started(cli, 4.0, lambda: _sim(cli).vanish("fingers", 2.0))
+    yield
+    t.join()
+
+
+@contextmanager
+def _ctrl_c(cli):
+    t = _after_trial_started(cli, 3.0, _thread.interrupt_main)
+    try:
+        yield
+    finally:
+        t.join()
+
+
+GIVEN = {
+    "": _nothing,
+    "a board built from another protocol definition": _other_schema,
+    "the fingers board was reset by its watchdog (`watchdog_reset` latched)": _watchdog_reset,
+    "the disk fills during the trial": _disk_full,
+    "the fingers board is unplugged mid-trial": _unplugged,
+    "Ctrl-C during the trial": _ctrl_c,
+}
+
+CASES = _table("What each case answers")
+
+
+def test_the_table_covers_every_exit_code_but_the_unexpected_and_warnings():
+    codes = {int(row[2]) for row in CASES}
+    # 1 is "unexpected" (no documented case may end there); 6 needs a trial with warnings
+    assert codes == {int(c) for c in Exit} - {Exit.ERROR, Exit.WARNINGS}
+    assert all(row[0] in GIVEN for row in CASES), [row[0] for row in CASES if row[0] not in GIVEN]
+
+
+@pytest.mark.parametrize("given, command, code, says", CASES, ids=[_code(r[1])[8:60] for r in CASES])
+def test_every_documented_case(cli, given, command, code, says):
+    argv = shlex.split(_code(command))
+    assert argv[0] == "synhand"
+    with GIVEN[given](cli):
+        got, out, err = cli(*argv[1:])
+    assert got == int(code), f"{command}: exit {got}\n{err}"
+    assert _code(says) in out + err, f"{command}: the message does not say {says}:\n{out}{err}"
