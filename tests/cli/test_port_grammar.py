@@ -42,7 +42,7 @@ def test_every_port_option_has_the_one_grammar():
                 seen += 1
                 assert a.metavar == "[ROLE=]URL", path
                 assert a.default is None and a.nargs is None and type(a).__name__ == "_AppendAction", path
-    assert seen >= 13  # status, faults, 7 config actions, jog, pose, grasp, trial run, trial batch
+    assert seen >= 14  # status, faults, 7 config actions, jog, pose, grasp, trial run, trial batch, shell
 
 
 def test_hand_finds_roles_by_handshake(sim_url):

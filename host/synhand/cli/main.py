@@ -6,13 +6,13 @@ import sys
 
 from synhand import __version__
 from synhand.cli import (cmd_analyze, cmd_boards, cmd_calibrate, cmd_config, cmd_model, cmd_move, cmd_perturbation,
-                         cmd_sim, cmd_trial)
+                         cmd_shell, cmd_sim, cmd_trial)
 from synhand.cli.common import fail
 from synhand.cli.exitcodes import Exit, for_exception
 from synhand.cli.help import HelpFormatter
 
 COMMANDS = [cmd_boards, cmd_config, cmd_move, cmd_model, cmd_trial, cmd_analyze, cmd_calibrate, cmd_perturbation,
-            cmd_sim]
+            cmd_sim, cmd_shell]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,46 @@
+"""`synhand shell`: a Python session with the hand connected, driven through its stdin."""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import types
+
+SESSION = """\
+print("boards", sorted(boards), fingers.info.role, thumb.info.role)
+hand.wait_telemetry()
+print("joints", len(hand.measured().names), model.joint("index_mcp").board)
+hand.set_modes("position", ["thumb_abd"]); hand.set_positions([0.3], ["thumb_abd"])
+import time; time.sleep(1.0)
+print("thumb_abd %.1f" % hand.measured().thumb_abd.q_rad)
+import readline
+print("completes", readline.get_completer()("hand.measu", 0), readline.get_completer()("thu", 0))
+print("target", sorted(sm.plan_grasp(syn, model, "glass bottle").q_target.shape))
+"""
+
+
+def test_a_shell_session_drives_the_hand(tmp_path):
+    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path / "c"), SYNHAND_HOME=str(tmp_path / "h"))
+    p = subprocess.run([sys.executable, "-m", "synhand.cli.main", "shell", "--no-ipython", "--sim-seed", "31"],
+                       input=SESSION, env=env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    out = p.stdout
+    assert "boards ['fingers', 'thumb'] fingers thumb" in out
+    assert "joints 12 fingers" in out
+    assert "thumb_abd 0.3" in out
+    assert re.search(r"completes hand\.measured\(\)? thumb", out)  # '()' when it takes no argument
+    assert "target [12]" in out
+    assert "Traceback" not in p.stderr and "the hand is connected" in p.stderr
+
+
+def test_shell_prefers_ipython_when_installed(monkeypatch, capsys):
+    from synhand.cli import cmd_shell
+
+    started = {}
+    fake = types.ModuleType("IPython")
+    fake.start_ipython = lambda argv, user_ns: started.update(argv=argv, ns=user_ns)
+    monkeypatch.setitem(sys.modules, "IPython", fake)
+    cmd_shell.interact({"hand": "the hand"}, "banner")
+    assert started == {"argv": [], "ns": {"hand": "the hand"}}
+    assert "banner" in capsys.readouterr().out
