@@ -17,7 +17,7 @@ def test_status_json_names_role_firmware_schema_and_faults(cli):
     code, out, _ = cli("status", "--port", "sim://fingers", "--json")
     assert code == 0
     d = json.loads(out)
-    assert d["role"] == "fingers"
+    assert d["role"] == "fingers" and d["simulated"] is True
     assert d["firmware"] == ".".join(map(str, g.FIRMWARE_VERSION))
     assert d["schema_hash"] == f"0x{g.SCHEMA_HASH:08X}"
     assert d["faults_latched"] == []

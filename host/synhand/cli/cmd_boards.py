@@ -38,6 +38,7 @@ def cmd_ports(args) -> int:
 
 
 def board_status(b) -> dict:
+    from synhand.link.ports import is_simulated
     from synhand.protocol import generated as g
     from synhand.protocol.faults import fault_names
 
@@ -45,7 +46,7 @@ def board_status(b) -> dict:
     s = b.stats()
     d = b.info.as_dict()
     host = b.counters.as_dict()
-    d.update(port=b.port, state=g.BoardState(f["state"]).name.lower(),
+    d.update(port=b.port, simulated=is_simulated(b.port), state=g.BoardState(f["state"]).name.lower(),
              faults_latched=fault_names(f["latched"], b.info.n_dc),
              faults_active=fault_names(f["active"], b.info.n_dc), stats=s,
              host_link={k: host[k] for k in ("tx_frames", "rx_frames", "commands", "retransmits", "timeouts", "nacks",
@@ -59,7 +60,7 @@ def format_status(d: dict) -> str:
     stats = ", ".join(f"{k} {v}" for k, v in d["stats"].items())
     host = ", ".join(f"{k} {v}" for k, v in d["host_link"].items() if k != "rx_errors")
     errors = ", ".join(f"{k} {v}" for k, v in d["host_link"]["rx_errors"].items()) or "none"
-    return (f"{d['role']:8} {d['port']}\n"
+    return (f"{d['role']:8} {d['port']}{' (simulated)' if d['simulated'] else ''}\n"
             f"  firmware {d['firmware']} build {d['build_id']}  schema {d['schema_hash']}  reset: {d['reset_cause']}\n"
             f"  state {d['state']}  faults latched: {latched}  active: {active}\n"
             f"  joints: {d['n_dc']} DC, {d['n_servo']} servo{', accelerometers' if d['has_accel'] else ''}\n"
