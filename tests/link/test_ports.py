@@ -81,9 +81,17 @@ def test_the_wrong_board_at_a_port_names_both_roles(sim_url):
         open_boards([PortSpec(sim_url("thumb"), "fingers")])
 
 
-def test_two_boards_of_one_role_are_refused(sim_url):
-    with pytest.raises(WrongBoard, match="two fingers boards"):
-        open_boards([PortSpec(sim_url("fingers")), PortSpec(sim_url("fingers").replace("seed=", "seed=9"))])
+def test_two_boards_of_one_role_are_refused(sim_url, board_sim, tmp_path):
+    seed = 900_000_000 + hash(str(tmp_path)) % 1_000_000  # another simulated hand: a second fingers board
+    second = f"{board_sim}://fingers?seed={seed}&eeprom={tmp_path / 'second'}"
+    try:
+        with pytest.raises(WrongBoard, match="two fingers boards"):
+            open_boards([PortSpec(sim_url("fingers")), PortSpec(second)])
+    finally:
+        if board_sim == "simavr":  # the fixture stops its own hand; this one is the test's
+            from synhand.link.simavr import SimavrHand
+
+            SimavrHand.stop_seed(seed)
 
 
 def test_a_missing_role_is_no_board(sim_url):
