@@ -155,3 +155,18 @@ def test_every_documented_case(cli, given, command, code, says):
         got, out, err = cli(*argv[1:])
     assert got == int(code), f"{command}: exit {got}\n{err}"
     assert _code(says) in out + err, f"{command}: the message does not say {says}:\n{out}{err}"
+
+
+def test_a_reader_that_leaves_early_gets_no_error_message(monkeypatch, capsys, tmp_path):
+    """`synhand config list | head -1`: the rest of the output has nowhere to go; that is not an error to print."""
+    import io
+
+    from synhand.cli.main import main
+
+    class ClosedPipe(io.TextIOWrapper):
+        def write(self, s):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr("sys.stdout", ClosedPipe(open(tmp_path / "stdout", "wb")))
+    assert main(["config", "list"]) == Exit.ERROR
+    assert capsys.readouterr().err == ""

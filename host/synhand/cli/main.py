@@ -46,9 +46,16 @@ def main(argv=None) -> int:
 
     logging.basicConfig(level=logging.INFO if args.verbose else logging.ERROR, format="%(levelname)s %(name)s: %(message)s")
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
     except KeyboardInterrupt:
         return fail("interrupted", Exit.INTERRUPTED)
+    except BrokenPipeError:  # the reader of our output left (synhand config get | head): nothing to say to it
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return Exit.ERROR
     except Exception as e:  # every failure ends in a message and an exit code
         if args.verbose:
             logging.exception("failed")
