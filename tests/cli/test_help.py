@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from pathlib import Path
 
 import pytest
 
@@ -75,3 +76,39 @@ def test_help_shows_it(capsys, argv, lines):
 
 def test_no_option_named_mode_chooses_the_torque_distribution():
     assert [c for c, a in OPTIONS if "--mode" in a.option_strings or "--modes" in a.option_strings] == []
+
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _spans(path: Path) -> list[str]:
+    text = re.sub(r"\s*\n\s*", " ", path.read_text())  # a code span may wrap
+    return re.findall(r"`(synhand [^`]*)`", text)
+
+
+def _demo() -> list[str]:
+    demo = (ROOT / "tools" / "demo.sh").read_text().replace("\\\n", " ")
+    return ["synhand " + m.strip() for m in re.findall(r"bin/synhand (.*?)\"\$@\"", demo)]
+
+
+@pytest.mark.parametrize("line", _spans(ROOT / "README.md") + _demo())
+def test_the_readme_and_demo_commands_parse(line):
+    import shlex
+
+    try:
+        build_parser().parse_args(shlex.split(line)[1:])
+    except SystemExit as e:
+        assert e.code == 0, f"{line!r} does not parse"
+
+
+@pytest.mark.parametrize("line", [s for f in sorted((ROOT / "docs").glob("*.md")) if f.name != "cli.md"
+                                  for s in _spans(f)])
+def test_the_commands_other_docs_name_exist(line):
+    parser = build_parser()
+    for word in line.split()[1:]:
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if not subs or word.startswith("-"):
+            break
+        assert word in subs[0].choices, f"{line!r}: no command {word!r}"
+        parser = subs[0].choices[word]
