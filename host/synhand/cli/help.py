@@ -26,6 +26,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 def parser(sub, name: str, **kw) -> argparse.ArgumentParser:
     """A subcommand's parser with synhand's help formatter."""
     kw.setdefault("formatter_class", HelpFormatter)
+    kw.setdefault("allow_abbrev", False)  # else a renamed option's old name lives on as a prefix: --mode -> --model
     if "help" in kw and "description" not in kw:
         kw["description"] = kw["help"][:1].upper() + kw["help"][1:] + "."
     return sub.add_parser(name, **kw)

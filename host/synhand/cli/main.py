@@ -16,7 +16,7 @@ COMMANDS = [cmd_boards, cmd_config, cmd_move, cmd_model, cmd_trial, cmd_analyze,
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="synhand", formatter_class=HelpFormatter,
+    ap = argparse.ArgumentParser(prog="synhand", formatter_class=HelpFormatter, allow_abbrev=False,
                                  description="Host CLI of the synhand synergy-controlled prosthetic hand. "
                                              "Exit codes: docs/cli.md.")
     ap.add_argument("--version", action="version", version=f"synhand {__version__}")
