@@ -19,9 +19,14 @@ from synhand.paths import default_runs_dir
 
 
 def _perturbation(text: str) -> str:
-    if text in ("full", "none") or (text.isdigit() and int(text) > 0):
-        return text
-    raise argparse.ArgumentTypeError(f"{text!r} is not full, none or a number of moves (1, 2, ...)")
+    """An argparse type: what TrialParams takes as its perturbation (the runner decides, once)."""
+    from synhand.trial.runner import TrialError, TrialParams
+
+    try:
+        TrialParams("-", perturbation=text).validate()
+    except TrialError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+    return text
 
 
 def _trial_args(p) -> None:
