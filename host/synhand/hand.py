@@ -167,8 +167,8 @@ class Hand:
     def close(self) -> None:
         for b in self.boards.values():
             try:
-                if b.connected:
-                    b.command("set_mode", mask=0x0F, mode=g.Mode.OFF, retries=2)
+                if b.connected:  # only the board's own joints: it refuses mask bits at or above n_dc
+                    b.command("set_mode", mask=(1 << b.info.n_dc) - 1, mode=g.Mode.OFF, retries=2)
                     b.set_telemetry(0)
             except Exception:
                 pass

@@ -1,9 +1,7 @@
 """`synhand shell`: a Python session with the hand connected, driven through its stdin."""
 from __future__ import annotations
 
-import os
 import re
-import subprocess
 import sys
 import types
 
@@ -20,18 +18,28 @@ print("target", sorted(sm.plan_grasp(syn, model, "glass bottle").q_target.shape)
 """
 
 
-def test_a_shell_session_drives_the_hand(tmp_path):
-    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path / "c"), SYNHAND_HOME=str(tmp_path / "h"))
-    p = subprocess.run([sys.executable, "-m", "synhand.cli.main", "shell", "--no-ipython", "--sim-seed", "31"],
-                       input=SESSION, env=env, capture_output=True, text=True, timeout=120)
-    assert p.returncode == 0, p.stderr
-    out = p.stdout
+def test_a_shell_session_drives_the_hand(cli, monkeypatch):
+    import io
+    import time
+
+    from synhand.link import Board
+
+    monkeypatch.setattr("sys.stdin", io.StringIO(SESSION))
+    code, out, err = cli("shell", "--no-ipython")
+    assert code == 0, err
     assert "boards ['fingers', 'thumb'] fingers thumb" in out
     assert "joints 12 fingers" in out
     assert "thumb_abd 0.3" in out
     assert re.search(r"completes hand\.measured\(\)? thumb", out)  # '()' when it takes no argument
     assert "target [12]" in out
-    assert "Traceback" not in p.stderr and "the hand is connected" in p.stderr
+    assert "Traceback" not in out + err and "the hand is connected" in err
+    # the session's end switched the joints off
+    with Board(f"sim://thumb?seed={cli.seed}&reset=0") as b:
+        b.set_telemetry(100)
+        deadline = time.monotonic() + 2
+        while "telemetry" not in b.latest and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert b.latest["telemetry"].fields["modes"] == 0
 
 
 def test_shell_prefers_ipython_when_installed(monkeypatch, capsys):
