@@ -19,7 +19,7 @@ def cli(tmp_path, monkeypatch, capsys):
 
     def run(*argv: str):
         args = list(argv)
-        if args and args[0] not in ("ports", "perturbation", "learn") and "--sim-seed" not in args and not \
+        if args and args[0] not in ("ports", "perturbation", "learn", "calibrate") and "--sim-seed" not in args and not \
                 (args[0] == "config" and args[1:2] == ["list"]):
             args += ["--sim-seed", str(seed)]
         code = main(args)

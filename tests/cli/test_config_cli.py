@@ -102,3 +102,23 @@ def test_status_text_shows_the_link_counters(cli):
     line = next(x for x in out.splitlines() if "board link counters" in x)
     assert all(f"{name} " in line for name in stats), line
     assert "host link counters this session: tx_frames" in out and "retransmits" in out
+
+
+def test_accelerometer_calibration_prints_settings_config_set_takes(cli):
+    g_counts, zero = 61.4, 340.0  # 300 mV/g at 4.883 mV per count
+    rows = []
+    for axis in range(3):
+        for sign in (1, -1):
+            v = [zero, zero, zero]
+            v[axis] += sign * g_counts
+            rows.append(",".join(f"{x:.1f}" for x in v))
+    f = cli.tmp / "six.csv"
+    f.write_text("wrist_x,wrist_y,wrist_z\n" + "\n".join(rows) + "\n")
+    code, out, err = cli("calibrate", "accel", str(f), "--sensor", "wrist", "--json")
+    assert code == 0, err
+    zeros = json.loads(out)["accel_zero"]
+    assert set(zeros) == {"accel_zero[wrist_x]", "accel_zero[wrist_y]", "accel_zero[wrist_z]"}
+    name, value = next(iter(zeros.items()))
+    code, out, err = cli("config", "set", name, str(value))
+    assert code == 0, err
+    assert out.startswith("thumb: accel_zero[wrist_x] = 340")
