@@ -13,8 +13,8 @@ import threading
 import time
 from collections.abc import Mapping
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
-from typing import Callable
+from dataclasses import dataclass, field
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -45,9 +45,8 @@ class HandFaulted(HandError):
     """A board has faults latched or is not running: motion would be refused or unsafe."""
 
 
-@dataclass(frozen=True)
-class JointState:
-    """One joint's latest telemetry."""
+class JointState(NamedTuple):
+    """One joint's latest telemetry (a named tuple: cheap enough for every control cycle)."""
     name: str
     board: str
     kind: str                  # "dc" or "servo"
@@ -67,7 +66,8 @@ class Measured(Mapping):
 
     def __init__(self, joints: tuple[JointState, ...]):
         self.joints: dict[str, JointState] = {j.name: j for j in joints}
-        self._arrays = {k: np.array([getattr(j, f) for j in joints], dtype=float) for k, f in self.KEYS.items()}
+        cols = list(zip(*joints)) if joints else [()] * len(JointState._fields)
+        self._arrays = {k: np.array(cols[JointState._fields.index(f)], dtype=float) for k, f in self.KEYS.items()}
 
     # the mapping: m["q"], m["current"], m["motor_torque"]
     def __getitem__(self, key: str) -> np.ndarray:
@@ -99,7 +99,7 @@ class Measured(Mapping):
         """{joint: {q_rad, current_a, ...}}, JSON-ready (NaN as None)."""
         def clean(v):
             return None if isinstance(v, float) and math.isnan(v) else v
-        return {n: {k: clean(v) for k, v in asdict(j).items() if k != "name"} for n, j in self.joints.items()}
+        return {n: {k: clean(v) for k, v in j._asdict().items() if k != "name"} for n, j in self.joints.items()}
 
     def __repr__(self) -> str:
         rows = [f"{j.name:10} {j.board:7} {j.mode:8} q {j.q_rad:+.4f} rad" +
