@@ -81,17 +81,12 @@ def test_the_wrong_board_at_a_port_names_both_roles(sim_url):
         open_boards([PortSpec(sim_url("thumb"), "fingers")])
 
 
-def test_two_boards_of_one_role_are_refused(sim_url, board_sim, tmp_path):
-    seed = 900_000_000 + hash(str(tmp_path)) % 1_000_000  # another simulated hand: a second fingers board
-    second = f"{board_sim}://fingers?seed={seed}&eeprom={tmp_path / 'second'}"
-    try:
-        with pytest.raises(WrongBoard, match="two fingers boards"):
-            open_boards([PortSpec(sim_url("fingers")), PortSpec(second)])
-    finally:
-        if board_sim == "simavr":  # the fixture stops its own hand; this one is the test's
-            from synhand.link.simavr import SimavrHand
-
-            SimavrHand.stop_seed(seed)
+def test_two_boards_of_one_role_are_refused(tmp_path):
+    # two simulated hands, so two fingers boards (on the native simulator: simavr runs one hand at a time
+    # unless its ports are open, and these two open at once)
+    urls = [f"sim://fingers?seed={900_000 + i}&eeprom={tmp_path / str(i)}" for i in range(2)]
+    with pytest.raises(WrongBoard, match="two fingers boards"):
+        open_boards([PortSpec(u) for u in urls])
 
 
 def test_a_missing_role_is_no_board(sim_url):
