@@ -1,4 +1,4 @@
-"""docs/api.md's examples, run in order in one session against the simulated boards."""
+"""docs/api.md's examples, run in order in one interpreter against the simulated boards."""
 from __future__ import annotations
 
 import re

@@ -101,7 +101,7 @@ def test_status_text_shows_the_link_counters(cli):
     stats = [f.name for f in g.MESSAGES["stats"].fields]
     line = next(x for x in out.splitlines() if "board link counters" in x)
     assert all(f"{name} " in line for name in stats), line
-    assert "host link counters this session: tx_frames" in out and "retransmits" in out
+    assert "host link counters since the port opened: tx_frames" in out and "retransmits" in out
 
 
 def test_accelerometer_calibration_prints_settings_config_set_takes(cli):

@@ -1,11 +1,11 @@
-"""`synhand shell`: a Python session with the hand connected, driven through its stdin."""
+"""`synhand shell`: a Python console with the hand connected, driven through its stdin."""
 from __future__ import annotations
 
 import re
 import sys
 import types
 
-SESSION = """\
+TYPED = """\
 print("boards", sorted(boards), fingers.info.role, thumb.info.role)
 hand.wait_telemetry()
 print("joints", len(hand.measured().names), model.joint("index_mcp").board)
@@ -18,13 +18,13 @@ print("target", sorted(sm.plan_grasp(syn, model, "glass bottle").q_target.shape)
 """
 
 
-def test_a_shell_session_drives_the_hand(cli, monkeypatch):
+def test_a_shell_drives_the_hand(cli, monkeypatch):
     import io
     import time
 
     from synhand.link import Board
 
-    monkeypatch.setattr("sys.stdin", io.StringIO(SESSION))
+    monkeypatch.setattr("sys.stdin", io.StringIO(TYPED))
     code, out, err = cli("shell", "--no-ipython")
     assert code == 0, err
     assert "boards ['fingers', 'thumb'] fingers thumb" in out
@@ -33,7 +33,7 @@ def test_a_shell_session_drives_the_hand(cli, monkeypatch):
     assert re.search(r"completes hand\.measured\(\)? thumb", out)  # '()' when it takes no argument
     assert "target [12]" in out
     assert "Traceback" not in out + err and "the hand is connected" in err
-    # the session's end switched the joints off
+    # leaving the console switched the joints off
     with Board(f"sim://thumb?seed={cli.seed}&reset=0") as b:
         b.set_telemetry(100)
         deadline = time.monotonic() + 2

@@ -15,8 +15,8 @@ def register(sub) -> None:
 
     p = parser(sub, "status", help="handshake with each board and show its identity, state, faults and link counters",
                description="Each board's role, firmware, build id, schema hash, reset cause, state, latched and "
-                           "active faults, the board's link counters since boot (get_stats) and this session's "
-                           "host-side counters.")
+                           "active faults, the board's link counters since boot (get_stats) and the host-side "
+                           "counters since the command opened the port.")
     add_port_args(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_status)
@@ -65,7 +65,7 @@ def format_status(d: dict) -> str:
             f"  state {d['state']}  faults latched: {latched}  active: {active}\n"
             f"  joints: {d['n_dc']} DC, {d['n_servo']} servo{', accelerometers' if d['has_accel'] else ''}\n"
             f"  board link counters since boot: {stats}\n"
-            f"  host link counters this session: {host}; receive errors: {errors}")
+            f"  host link counters since the port opened: {host}; receive errors: {errors}")
 
 
 def cmd_status(args) -> int:

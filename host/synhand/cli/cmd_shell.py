@@ -1,4 +1,4 @@
-"""cmd_shell.py — `shell`: an interactive Python session with the hand connected (as odrivetool's shell)."""
+"""cmd_shell.py — `shell`: an interactive Python console with the hand connected (as odrivetool's shell)."""
 from __future__ import annotations
 
 import sys
@@ -12,27 +12,27 @@ BANNER = """synhand shell: the hand is connected ({ports}).
   boards    {{role: Board}}: {roles}; each also by its role name; b.get_config("pos_kp", 1), b.stats()
   syn       the synergy model (learned from the shipped SYNTHETIC sample if none is saved)
   sm, g, np synhand.model, the generated protocol, numpy
-Tab completes names. The hand's joints are switched off when the session ends (Ctrl-D)."""
+Tab completes names. The hand's joints are switched off when the console ends (Ctrl-D)."""
 
 
 def register(sub) -> None:
     from synhand.cli.cmd_model import add_model_arg
 
-    p = parser(sub, "shell", help="an interactive Python session with the hand connected: hand, model, boards",
+    p = parser(sub, "shell", help="an interactive Python console with the hand connected: hand, model, boards",
                description="Opens the hand (every board found, or those of --port) and starts IPython if it is "
-                           "installed, else Python's own console with tab completion. The session's names are "
+                           "installed, else Python's own console with tab completion. The console's names are "
                            "listed when it starts. Faults latched on a board do not stop it: read and clear them "
-                           "from the session (hand.boards['fingers'].clear_faults()).")
+                           "from the console (hand.boards['fingers'].clear_faults()).")
     add_port_args(p)
     add_model_arg(p)
     p.add_argument("--telemetry-hz", type=number("Hz", ge=0, le=1000, integer=True), default=250, metavar="HZ",
-                   help="telemetry rate of each board during the session, Hz (0: off)")
+                   help="telemetry rate of each board while the console runs, Hz (0: off)")
     p.add_argument("--no-ipython", action="store_true", help="Python's own console even when IPython is installed")
     p.set_defaults(func=cmd_shell)
 
 
 def namespace(hand, syn=None) -> dict:
-    """The names a session starts with."""
+    """The names a console starts with."""
     import numpy as np
 
     from synhand import model as sm
