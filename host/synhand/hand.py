@@ -28,6 +28,8 @@ from synhand.protocol.faults import fault_names
 POS_LSB = g.CONSTANTS["position_lsb_rad"]
 TORQUE_LSB = g.CONSTANTS["torque_lsb_nm"]
 CURRENT_LSB = g.CONSTANTS["current_lsb_a"]
+MAX_DC = g.CONSTANTS["max_dc_joints"]     # position targets: DC channels first, then the servos
+MAX_JOINTS = g.CONSTANTS["max_joints"]
 MODES = {m.name.lower(): m for m in g.Mode}
 MODE_NAMES = {int(m): m.name.lower() for m in g.Mode}
 
@@ -264,7 +266,7 @@ class Hand:
                 self._raise(HandFault(role, "link", f.get("error", "link lost")))
             return
         if f.name == "event" and f.fields["code"] == g.EventCode.FAULT:
-            n = self.boards[role].info.n_dc if role in self.boards else 4
+            n = self.boards[role].info.n_dc if role in self.boards else MAX_DC
             self._raise(HandFault(role, "fault", ", ".join(fault_names(f.fields["arg"], n))))
         elif f.name == "event" and f.fields["code"] == g.EventCode.SAFE_STATE:
             self._raise(HandFault(role, "state", "entered its safe state"))
@@ -327,8 +329,8 @@ class Hand:
         per: dict[str, tuple[int, list[int]]] = {}
         for name, v in zip(names, q):
             j = self.model.joint(name)
-            mask, tgt = per.setdefault(j.board, (0, [0] * 8))
-            k = j.channel + (4 if j.kind == "servo" else 0)
+            mask, tgt = per.setdefault(j.board, (0, [0] * MAX_JOINTS))
+            k = j.channel + (MAX_DC if j.kind == "servo" else 0)
             tgt[k] = int(round(v / POS_LSB))
             per[j.board] = (mask | (1 << k), tgt)
         for role, (mask, tgt) in per.items():
@@ -363,7 +365,7 @@ class Hand:
         per: dict[str, tuple[int, list[int]]] = {}
         for n, m in out.items():
             j = self.model.joint(n)
-            mask, tgt = per.setdefault(j.board, (0, [0] * 4))
+            mask, tgt = per.setdefault(j.board, (0, [0] * MAX_DC))
             tgt[j.channel] = int(round(m / TORQUE_LSB))
             per[j.board] = (mask | (1 << j.channel), tgt)
         for role, (mask, tgt) in per.items():
@@ -387,7 +389,7 @@ class Hand:
                 continue
             if j.board not in stamps:
                 stamps[j.board] = b.board_to_host_s(t.fields["board_time_us"])
-            k = j.channel + (4 if j.kind == "servo" else 0)
+            k = j.channel + (MAX_DC if j.kind == "servo" else 0)
             q = t.fields["position"][k] * POS_LSB
             if j.kind == "dc":
                 mode = MODE_NAMES.get(t.fields["modes"] >> (2 * j.channel) & 3, "unknown")
