@@ -175,6 +175,7 @@ def cmd_get(args) -> int:
 
 def cmd_set(args) -> int:
     from synhand.cli.params import ParamError, element_names, parse_value, resolve, text, unit
+    from synhand.protocol.roles import ROLES
 
     (ref,) = _refs([args.name])
     p = ref.param
@@ -184,9 +185,11 @@ def cmd_set(args) -> int:
     except ParamError as e:
         raise CliError(str(e), EXIT_USAGE) from None
     if p.count > 1 and ref.element is None and not args.all:
-        raise CliError(f"{p.name} has {p.count} elements, one per {p.index.replace('_', ' ')}, and a different "
-                       f"joint on each board; name one (e.g. {p.name}[{element_names(p, 'fingers', model)[1]}]) "
-                       f"or give --all to set every element", EXIT_USAGE)
+        names = {r: element_names(p, r, model) for r in ROLES}
+        example = next(n for ns in names.values() for n in ns if not n[-1].isdigit())
+        raise CliError(f"{p.name} has {p.count} elements, one per {p.index.replace('_', ' ')} ("
+                       + "; ".join(f"{r}: {' '.join(ns)}" for r, ns in names.items())
+                       + f"); name one, e.g. {p.name}[{example}], or give --all to set every element", EXIT_USAGE)
     if args.all and ref.element is not None:
         raise CliError(f"--all sets every element of {p.name}: give {p.name} without [{ref.element}]", EXIT_USAGE)
     if args.all and p.count == 1:
