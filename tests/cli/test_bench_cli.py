@@ -19,6 +19,8 @@ def test_bench_cli_reports_both_commands():
     for r in report.values():
         assert 0 < r["wall_min_s"] <= r["wall_median_s"] and r["cpu_median_s"] > 0 and r["runs"] == 1
     assert report["help"]["third_party"] == []                 # --help loads nothing beyond the standard library
+    assert not [m for m in report["help"]["synhand"] if m.startswith("synhand.cli.cmd_")]  # nor any command
+    assert [m for m in report["status"]["synhand"] if m.startswith("synhand.cli.cmd_")] == ["synhand.cli.cmd_boards"]
     assert "filterpy" not in report["status"]["third_party"]   # nor does status load what it does not use
     assert "synhand.hand" not in report["status"]["synhand"]
 

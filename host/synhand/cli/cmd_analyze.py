@@ -10,7 +10,7 @@ from synhand.paths import default_runs_dir
 
 
 def register(sub) -> None:
-    p = parser(sub, "analyze", help="analyse recorded trials: detection, metrics, paired t-tests, tables, plots",
+    p = parser(sub, "analyze",
                description="Finds where each perturbation starts and whether (and when) the object dropped, "
                            "computes the RMS of |a_wrist| - |a_object| while the grasp held and the % of the "
                            "perturbation it held, paired t-tests per object and multiplier (df = n - 1, "

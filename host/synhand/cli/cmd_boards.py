@@ -6,14 +6,14 @@ from synhand.cli.help import parser
 
 
 def register(sub) -> None:
-    p = parser(sub, "ports", help="list the serial ports that may be Megas",
+    p = parser(sub, "ports",
                description="Lists serial ports by USB VID:PID: genuine Arduino Mega 2560s and the USB-serial "
                            "chips of common clones.")
     p.add_argument("--all", action="store_true", help="list every serial port")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_ports)
 
-    p = parser(sub, "status", help="handshake with each board and show its identity, state, faults and link counters",
+    p = parser(sub, "status",
                description="Each board's role, firmware, build id, schema hash, reset cause, state, latched and "
                            "active faults, the board's link counters since boot (get_stats) and the host-side "
                            "counters since the command opened the port.")

@@ -9,7 +9,7 @@ from synhand.cli.help import number, parser, required, subcommands
 
 
 def register(sub) -> None:
-    p = parser(sub, "calibrate", help="joint-angle, DH-parameter and accelerometer calibration from measurements")
+    p = parser(sub, "calibrate")
     csub = subcommands(p, "what", "WHAT")
     a = parser(csub, "joints", help="a line measured = slope·commanded + offset per joint, with R²",
                description="CSV columns: joint, commanded_rad, measured_rad (e.g. from stereo-camera fiducials, "

@@ -9,7 +9,7 @@ from synhand.cli.help import parser, required, subcommands
 
 
 def register(sub) -> None:
-    p = parser(sub, "config", help="list, get, set, reset, diff, save, back up and restore the boards' config",
+    p = parser(sub, "config",
                description="The board parameters of protocol/synhand.toml ('config list' shows them with units, "
                            "ranges, defaults and what each element is). An array's element is named by its "
                            "joint or axis, pos_kp[index_mcp], or by its index on one board, pos_kp[1]. 'set' "
@@ -59,7 +59,7 @@ def register(sub) -> None:
     add_port_args(a)
     a.set_defaults(func=cmd_restore)
 
-    p = parser(sub, "faults", help="read (and clear) the boards' latched and active faults")
+    p = parser(sub, "faults")
     add_port_args(p)
     p.add_argument("--clear", nargs="*", metavar="FAULT", help="clear these faults (all when none named)")
     p.add_argument("--json", action="store_true", help="print JSON")

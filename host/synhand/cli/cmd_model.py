@@ -41,7 +41,7 @@ def add_model_arg(p) -> None:
 def register(sub) -> None:
     from synhand.cli.help import number, parser, required
 
-    p = parser(sub, "learn", help="learn the synergy model (z-scoring, LDA eigengrasps, classifier) from a dataset",
+    p = parser(sub, "learn",
                description="Reads a grasp dataset (CSV, or Parquet with pyarrow) in synhand's schema; without "
                            "--dataset, the shipped SYNTHETIC sample. Saves <out>.npz and <out>.json.")
     p.add_argument("--dataset", metavar="FILE", help="grasp dataset file (default: the shipped synthetic sample)")
@@ -51,7 +51,7 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_learn)
 
-    p = parser(sub, "pose", help="move the hand to an object's synergy pose, or to eigengrasp amplitudes",
+    p = parser(sub, "pose",
                description="Plans the synergy pose for --object (eq 4.5, virtual-sphere mapping eqs 4.6-4.8) or "
                            "for eigengrasp amplitudes, prints the class the classifier gives it, and moves the "
                            "hand there (not with --plan-only). Give --object or --eigengrasp.")
@@ -64,7 +64,7 @@ def register(sub) -> None:
     add_port_args(p)
     p.set_defaults(func=cmd_pose)
 
-    p = parser(sub, "grasp", help="pose for an object, then squeeze it with the synergy or uniform torque distribution",
+    p = parser(sub, "grasp",
                description="The trial's first phases only (poses, torque, hold), without perturbation or "
                            "recording kept.")
     required(p).add_argument("--object", required=True, metavar="NAME", help="an object of the model, e.g. 'glass bottle'")

@@ -8,7 +8,7 @@ from synhand.cli.help import number, parser
 
 
 def register(sub) -> None:
-    p = parser(sub, "jog", help="move one joint (position or torque) and report what it did",
+    p = parser(sub, "jog",
                description="Diagnostic: drives one joint to a position or with a joint torque for --hold seconds, "
                            "then reports the measured state and switches the joint off. Values outside the "
                            "joint's limits (position) or beyond what its motor can give (torque) are refused "

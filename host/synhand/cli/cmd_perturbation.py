@@ -21,7 +21,7 @@ def perturbation_order(text: str) -> str:
 
 
 def register(sub) -> None:
-    p = parser(sub, "perturbation", help="export the perturbation waypoints (CSV and JSON) for the robot arm",
+    p = parser(sub, "perturbation",
                description="Linear moves from the centre of a 100 mm sphere to the 32 points of its 45° grid "
                            "and back at ~40 mm/s, and rotations 0, ±5° … ±45° about the forearm (thesis "
                            "4.3.3, 5.3.1). Minimum-jerk segments, at rest at every waypoint.")

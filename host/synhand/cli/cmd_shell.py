@@ -18,7 +18,7 @@ Tab completes names. The hand's joints are switched off when the console ends (C
 def register(sub) -> None:
     from synhand.cli.cmd_model import add_model_arg
 
-    p = parser(sub, "shell", help="an interactive Python console with the hand connected: hand, model, boards",
+    p = parser(sub, "shell",
                description="Opens the hand (every board found, or those of --port) and starts IPython if it is "
                            "installed, else Python's own console with tab completion. The console's names are "
                            "listed when it starts. Faults latched on a board do not stop it: read and clear them "

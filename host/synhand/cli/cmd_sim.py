@@ -13,7 +13,7 @@ from synhand.protocol.roles import ROLES
 
 
 def register(sub) -> None:
-    p = parser(sub, "sim", help="run the simulated boards behind ptys and print their ports",
+    p = parser(sub, "sim",
                description="Runs the native simulator (the firmware core on simulated boards, with the plant "
                            "models) in real time, one pseudo-terminal per board, and prints '<role> <pty>' per "
                            "board. Runs until interrupted. Within one process, --port sim://fingers needs none of "

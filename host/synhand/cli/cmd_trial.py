@@ -47,7 +47,7 @@ def _trial_args(p) -> None:
 
 
 def register(sub) -> None:
-    p = parser(sub, "trial", help="run grasp trials (one, or a randomised batch)")
+    p = parser(sub, "trial")
     tsub = subcommands(p, "action", "ACTION")
     a = parser(tsub, "run", help="one trial: pose, torque, hold, perturbation, return, cool-down; recorded",
                description="Follows the thesis protocol unattended (Ch. 4.3.4, 5.3.2). Ctrl-C ends the trial "

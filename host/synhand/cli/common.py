@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from contextlib import contextmanager
 from typing import Iterator
 
@@ -87,8 +86,3 @@ def open_hand(args, *, check_faults: bool = True, **kw) -> Iterator:
         if check_faults:
             hand.check_faults()
         yield hand
-
-
-def fail(msg: str, code: int) -> int:
-    print(f"synhand: {msg}", file=sys.stderr)
-    return int(code)

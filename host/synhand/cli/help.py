@@ -25,6 +25,10 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 def parser(sub, name: str, **kw) -> argparse.ArgumentParser:
     """A subcommand's parser with synhand's help formatter."""
+    if "help" not in kw:  # a top-level command's summary lives in the table of commands
+        from synhand.cli.commands import COMMANDS
+
+        kw["help"] = COMMANDS[name][1]
     kw.setdefault("formatter_class", HelpFormatter)
     kw.setdefault("allow_abbrev", False)  # else a renamed option's old name lives on as a prefix: --mode -> --model
     if "help" in kw and "description" not in kw:

@@ -5,17 +5,14 @@ import argparse
 import sys
 
 from synhand import __version__
-from synhand.cli import (cmd_analyze, cmd_boards, cmd_calibrate, cmd_config, cmd_model, cmd_move, cmd_perturbation,
-                         cmd_shell, cmd_sim, cmd_trial)
-from synhand.cli.common import fail
+from synhand.cli.commands import COMMANDS
 from synhand.cli.exitcodes import Exit, for_exception
 from synhand.cli.help import HelpFormatter
 
-COMMANDS = [cmd_boards, cmd_config, cmd_move, cmd_model, cmd_trial, cmd_analyze, cmd_calibrate, cmd_perturbation,
-            cmd_sim, cmd_shell]
 
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None, *, full: bool = True) -> argparse.ArgumentParser:
+    """The whole CLI (`full`), or only `command`'s module registered and a one-line entry for
+    every other command: a command line imports the module of its own command only."""
     ap = argparse.ArgumentParser(prog="synhand", formatter_class=HelpFormatter, allow_abbrev=False,
                                  description="Host CLI of the synhand synergy-controlled prosthetic hand. "
                                              "Exit codes: docs/cli.md.")
@@ -23,9 +20,22 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("-v", "--verbose", action="store_true", help="log the link's warnings and details")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for m in COMMANDS:
-        m.register(sub)
+    if full:
+        wanted = list(dict.fromkeys(m for m, _ in COMMANDS.values()))
+    else:
+        wanted = [COMMANDS[command][0]] if command in COMMANDS else []
+    for module in wanted:  # (the import statement's own path, which -X importtime reports)
+        __import__(f"synhand.cli.{module}", fromlist=["register"]).register(sub)
+    for name, (_module, summary) in COMMANDS.items():
+        if name not in sub.choices:
+            sub.add_parser(name, help=summary, add_help=False)
     return ap
+
+
+def _command(argv: list[str]) -> str | None:
+    """The command of a command line: its first word that is not an option (the top level's
+    options take no values)."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def message(e: BaseException) -> str:
@@ -36,8 +46,14 @@ def message(e: BaseException) -> str:
     return str(e) or type(e).__name__
 
 
+def fail(msg: str, code: int) -> int:
+    print(f"synhand: {msg}", file=sys.stderr)
+    return int(code)
+
+
 def main(argv=None) -> int:
-    ap = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    ap = build_parser(_command(argv), full=False)
     try:
         args = ap.parse_args(argv)
     except SystemExit as e:  # --help, --version, or a usage error argparse has printed
