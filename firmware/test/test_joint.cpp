@@ -260,6 +260,34 @@ TEST_CASE("joint: the current cap (thermal derate, safe hold) is regulated by th
   CHECK(j.current_abs_ma() > 1000);
 }
 
+TEST_CASE("joint: a position loop pushing into an object is held below the current limit") {
+  // A target a little past a rigid object: the integrator winds the drive up slowly until the
+  // current passes the regulated level, with the PWM ceiling still at its maximum. The foldback
+  // must take over from the drive applied, not from that maximum: the app latches overcurrent
+  // after 100 ms above the limit, and a grasp held in position mode is not a fault.
+  const double pasts[] = {0.01, 0.03, 0.1};
+  for (double past_rad : pasts) {
+    CAPTURE(past_rad);
+    Joint j;
+    Gearmotor m;
+    m.wall_rad = 0.1;
+    run(j, m, 5);
+    j.set_mode(JOINT_POSITION);
+    j.set_position_target(static_cast<int16_t>((m.wall_rad + past_rad) * 1e4));
+    int over = 0, longest = 0, peak = 0;
+    for (int i = 0; i < 3000; ++i) {
+      run(j, m, 1);
+      over = (j.flags() & JOINT_FLAG_OVERCURRENT) ? over + 1 : 0;
+      if (over > longest) longest = over;
+      if (j.current_abs_ma() > peak) peak = j.current_abs_ma();
+    }
+    CAPTURE(peak);
+    CHECK(longest < 50);
+    CHECK(j.current_abs_ma() > 1200);  // and it still pushes at the regulated level
+    CHECK(j.current_abs_ma() < 1500);
+  }
+}
+
 TEST_CASE("joint: overcurrent flag above the configured limit") {
   JointConfig c = joint_config_defaults();
   c.current_limit_a = 0.5f;

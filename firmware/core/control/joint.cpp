@@ -265,6 +265,13 @@ SYNHAND_FLATTEN int16_t Joint::update(const JointInput& in) {
     cap_q16_ = 0;
   } else {
     const int16_t over = static_cast<int16_t>(regulate - i_abs_ma_);  // both within 0..10000
+    if (over < 0) {
+      // Above the regulated level the ceiling starts from the drive applied, not from where
+      // it stood (up to the PWM limit while the current was lower): otherwise it spends
+      // ~100 ms coming down before it limits anything, with the current past the limit.
+      const int16_t applied = pwm_ < 0 ? static_cast<int16_t>(-pwm_) : pwm_;
+      if (static_cast<int16_t>(cap_q16_ >> 16) > applied) cap_q16_ = static_cast<int32_t>(applied) << 16;
+    }
     int32_t step = static_cast<int32_t>(over) * fold_q16_;           // 16x16
     if (n != 1) step *= n;
     cap_q16_ = clamp32(cap_q16_ + step, 0, static_cast<int32_t>(pwm_limit_) << 16);
