@@ -3,8 +3,9 @@
 
 Runs both images built with cycle markers in one synhand-simavr harness against the plant, with
 the host connected over simavr://, through scenarios (1 kHz tick idle, telemetry at 500 Hz, joints
-in position mode moving at 500 and 250 Hz telemetry, in torque mode, a simulated trial) and reports per board: cycles per
-control tick (mean, worst), each ISR's cost, CPU load, command round trip in simulated time while
+in position mode moving at 500 and 250 Hz telemetry, in torque mode, the thumb at 1000 Hz telemetry with its
+accelerometers streaming, a simulated trial) and reports per board: cycles per control tick (mean, worst), the
+scheduler's own counts (ticks that ran into the next, ticks started late, periods skipped), each ISR's cost, CPU load, command round trip in simulated time while
 telemetry streams, free RAM at the stack's lowest point, flash/RAM per image (avr-size) and the
 EEPROM bytes written (endurance is `tools/bench eeprom`'s: a one-minute trial says nothing about
 years). It also times the harness (simulated seconds per
@@ -162,7 +163,7 @@ class Bench:
         for b in self.boards.values():
             b.clear_faults()
         self.refused = []
-        overruns0 = {r: self.boards[r].stats().get("tick_overruns", 0) for r in ROLES}
+        sched0 = {r: self.boards[r].stats() for r in ROLES}
         t_wall = time.monotonic()
         self.hand.stats_reset()
         wall_rtt = []
@@ -180,9 +181,14 @@ class Bench:
         for r in ROLES:
             f = self.boards[r].faults()
             out[r]["faults_latched"] = fault_names(f["latched"])
-            # The firmware's own count of ticks that ended after the next was due (GET_STATS).
-            # (a u16 on the wire: the difference is taken modulo 2^16).
-            out[r]["tick_overruns"] = (self.boards[r].stats().get("tick_overruns", 0) - overruns0[r]) % 65536
+            # The firmware's own scheduler counters (GET_STATS), as differences over the scenario:
+            # ticks whose work ended after the next tick was due, ticks that started more than
+            # tick_late_us late, and whole periods skipped (no tick of their own). The u16 ones
+            # are differences modulo 2^16.
+            st1 = self.boards[r].stats()
+            for k, mod in (("tick_overruns", 1 << 16), ("ticks_late", 1 << 16), ("ticks_skipped", 1 << 32)):
+                out[r][k] = (st1[k] - sched0[r][k]) % mod
+            out[r]["tick_max_late_us"] = st1["tick_max_late_us"]
         if self.refused:
             out["refused"] = sorted(set(self.refused))[:5]
         return out
@@ -244,6 +250,16 @@ class Bench:
 
         res["torque_500hz"] = self.measure(lambda s, w: self.ping_while(s, w, step=torque), self.scenario_s)
 
+        # The thumb board at the protocol's top telemetry rate with its accelerometers streaming
+        # (accel_rate default, 500 Hz of six axes in accel_bulk frames), its joints moving.
+        for r in ROLES:
+            self.send(r, "set_torque", mask=self.dc_mask(r), torque=[0] * 4)
+            self.send(r, "set_mode", mask=self.dc_mask(r), mode=g.Mode.POSITION)
+        self.boards["thumb"].set_telemetry(g.CONSTANTS["telemetry_max_hz"])
+        self.send("thumb", "set_accel_stream", on=1)
+        res["thumb_telemetry_1000hz_accel"] = self.measure(lambda s, w: self.ping_while(s, w, step=move), self.scenario_s)
+        self.send("thumb", "set_accel_stream", on=0)
+
         # A trial: close on an object, hold, open, rest; telemetry at 200 Hz as a recording runs it.
         for r in ROLES:
             self.send(r, "set_torque", mask=self.dc_mask(r), torque=[0] * 4)
@@ -290,7 +306,9 @@ def print_report(out: dict) -> None:
                     f"ISRs), {t['per_s']:.0f} ticks/s" if t.get("count") else "tick: no markers")
             tel = b["telemetry"]
             tel_s = f", telemetry frame {tel['mean']:.0f} / {tel['max']}" if tel.get("count") else ""
-            print(f"  {r:8s} {tick}{tel_s}, firmware-counted overruns {b['tick_overruns']}")
+            print(f"  {r:8s} {tick}{tel_s}")
+            print(f"           firmware-counted: {b['tick_overruns']} ticks ended after the next was due, "
+                  f"{b['ticks_late']} started late, {b['ticks_skipped']} periods skipped")
             isr = "  ".join(f"{k} {v['mean']:.0f}/{v['max']}" for k, v in b["isr"].items() if v.get("count"))
             rtt = b["rtt_us"]
             print(f"           ISR mean/worst: {isr or '-'}")

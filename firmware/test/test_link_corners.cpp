@@ -201,3 +201,26 @@ TEST_CASE("after a reboot's ACK the board still answers for a moment, then reset
   b.run(10);
   CHECK(b.hal.rebooted);
 }
+
+TEST_CASE("GET_STATS tells late ticks, skipped periods and overruns apart") {
+  BoardBench b;
+  b.run(20);
+  proto::Stats r0;
+  REQUIRE(b.fw.on(proto::GetStats(), r0) == proto::ERROR_NONE);
+  // (run() polls every 100 µs, so the last tick ran on its due time: the next is 1000 µs on.)
+  // A pass 1.45 periods late: one period gets no tick of its own, the tick that runs is late.
+  b.hal.now += 2450;
+  b.fw.poll();
+  b.run(5);  // its ticks 50 µs late each: 450 µs past the last one now
+  // A pass 0.45 periods late: a late tick, nothing skipped.
+  b.hal.now += 1000;
+  b.fw.poll();
+  b.run(5);
+  proto::Stats r;
+  REQUIRE(b.fw.on(proto::GetStats(), r) == proto::ERROR_NONE);
+  CHECK(r.ticks_skipped - r0.ticks_skipped == 1);
+  CHECK(r.ticks_late - r0.ticks_late == 2);
+  CHECK(r.tick_max_late_us == 1450);
+  // The fake clock stands still inside a tick: no tick ran into the next one.
+  CHECK(r.tick_overruns == r0.tick_overruns);
+}

@@ -79,7 +79,7 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   reboot_at_us_ = 0;
   saving_ = false;
   proto::config_defaults(cfg_);
-  sched_.configure(kTickUs, kTickUs / 4);
+  sched_.configure(kTickUs, proto::kTickLateUs);
   task_telemetry_ = sched_.add_task(0, 0);
   task_heartbeat_ = sched_.add_task(kHeartbeatTicks, 1);
   task_journal_ = sched_.add_task(kJournalTicks, 3);
@@ -617,8 +617,11 @@ uint8_t Firmware::on(const proto::GetStats&, proto::Stats& r) {
   r.commands_run = s.commands_run;
   r.commands_refused = s.commands_refused;
   r.tx_dropped = s.tx_dropped;
-  r.tick_overruns = static_cast<uint16_t>(t.overruns + (t.missed > 0xFFFF ? 0xFFFF : t.missed));
+  r.tick_overruns = t.overruns;
   r.tick_max_us = t.max_busy_us;
+  r.ticks_late = t.late;
+  r.ticks_skipped = t.missed;
+  r.tick_max_late_us = t.max_late_us;
   r.eeprom_writes = store_.bytes_written() + journal_.bytes_written();
   return proto::ERROR_NONE;
 }

@@ -8,7 +8,7 @@
 namespace synhand {
 namespace proto {
 
-static const uint32_t kSchemaHash = 0x74A5A328u;
+static const uint32_t kSchemaHash = 0xCFF9036Au;
 static const uint8_t kProtocolVersion = 1;
 static const uint32_t kBaud = 1000000ul;
 static const uint8_t kMaxPayload = 112;
@@ -31,6 +31,7 @@ static constexpr float kTorqueLsbNm = 0.0001f;
 static constexpr float kCurrentLsbA = 0.001f;
 static constexpr float kAccelLsbMps2 = 0.01f;
 static const uint16_t kControlRateHz = 1000;
+static const uint16_t kTickLateUs = 250;
 static const uint16_t kTelemetryMaxHz = 1000;
 static const uint16_t kHeartbeatPeriodMs = 100;
 static const uint16_t kHostHeartbeatMaxMs = 100;
@@ -651,7 +652,7 @@ struct Faults {
 // Counters since boot.
 struct Stats {
   static const uint8_t kId = 0x86;
-  static const uint8_t kLen = 30;
+  static const uint8_t kLen = 38;
   uint32_t rx_frames;  // valid frames received
   uint16_t rx_crc_errors;
   uint16_t rx_framing_errors;  // bad COBS, too long, too short
@@ -659,8 +660,11 @@ struct Stats {
   uint16_t duplicates;  // commands filtered as retransmissions
   uint32_t commands_run;  // state-changing commands carried out, each once (queries and retransmissions not counted)
   uint16_t tx_dropped;  // stream frames not sent for lack of buffer
-  uint16_t tick_overruns;  // control ticks more than a period late
-  uint16_t tick_max_us;  // longest control tick
+  uint16_t tick_overruns;  // control ticks whose work ended after the next tick was due
+  uint16_t tick_max_us;  // longest control tick (start to end of its work)
+  uint16_t ticks_late;  // control ticks that started more than tick_late_us after they were due (each still ran, its dt covering the delay)
+  uint32_t ticks_skipped;  // whole control periods with no tick of their own (a pass came more than a period late; the next tick's dt covers them)
+  uint16_t tick_max_late_us;  // latest start of a control tick after it was due
   uint32_t eeprom_writes;  // bytes written to EEPROM since boot
   uint32_t commands_refused;  // state-changing commands refused with a NACK, each once (retransmissions not counted)
   void pack(uint8_t* out) const {
@@ -674,6 +678,9 @@ struct Stats {
     put_u16(p, tx_dropped);
     put_u16(p, tick_overruns);
     put_u16(p, tick_max_us);
+    put_u16(p, ticks_late);
+    put_u32(p, ticks_skipped);
+    put_u16(p, tick_max_late_us);
     put_u32(p, eeprom_writes);
     put_u32(p, commands_refused);
   }
@@ -688,6 +695,9 @@ struct Stats {
     tx_dropped = get_u16(p);
     tick_overruns = get_u16(p);
     tick_max_us = get_u16(p);
+    ticks_late = get_u16(p);
+    ticks_skipped = get_u32(p);
+    tick_max_late_us = get_u16(p);
     eeprom_writes = get_u32(p);
     commands_refused = get_u32(p);
   }
@@ -853,7 +863,7 @@ inline uint8_t payload_len(uint8_t id) {
     case 0x83: return 8;
     case 0x84: return 14;
     case 0x85: return 9;
-    case 0x86: return 30;
+    case 0x86: return 38;
     case 0x87: return 10;
     case 0x90: return 54;
     case 0x91: return 105;

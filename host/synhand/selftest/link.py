@@ -101,16 +101,19 @@ def link_quality(board, tap: Tap, telemetry_hz: int, seconds: float = 1.0, round
 
     board_errs = {k: stats1[k] - stats0[k] for k in LINK_ERRORS}
     host_errs = {k: host1.get(k, 0) - host0.get(k, 0) for k in set(host0) | set(host1)}
-    overruns = stats1["tick_overruns"] - stats0["tick_overruns"]
+    overruns = (stats1["tick_overruns"] - stats0["tick_overruns"]) % (1 << 16)
+    skipped = (stats1["ticks_skipped"] - stats0["ticks_skipped"]) % (1 << 32)
     m = {"board": board_errs, "host": {k: v for k, v in host_errs.items() if v}, "tick_overruns": overruns,
-         "tick_max_us": stats1["tick_max_us"]}
+         "ticks_skipped": skipped, "tick_max_us": stats1["tick_max_us"]}
     bad = {k: v for k, v in {**board_errs, **host_errs}.items() if v}
     if bad:
         out.append(Finding("link.errors", role, "link", "warn",
                            "damaged or lost frames while measuring: " + ", ".join(f"{k} {v}" for k, v in bad.items()),
                            "the USB cable, a hub, electrical noise from the motor wiring near the USB lead", m))
-    elif overruns:
-        out.append(Finding("link.errors", role, "link", "warn", f"{overruns} late control ticks while measuring",
+    elif overruns or skipped:
+        out.append(Finding("link.errors", role, "link", "warn",
+                           f"{overruns} control ticks ran past the next one's start and {skipped} periods were "
+                           "skipped while measuring",
                            "the telemetry rate", m))
     else:
         tick = f"; control tick at most {stats1['tick_max_us']} µs" if stats1["tick_max_us"] else ""
