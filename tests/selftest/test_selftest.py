@@ -160,11 +160,19 @@ def _mute_host_during_pushes(board, ch: int, times: int):
     return t
 
 
+def _slow_link_timeout(board, s: float = 0.5) -> None:
+    """A longer link_timeout (in RAM) for the tests that silence the host on purpose: the one
+    timeout each injects is their subject, and a second, accidental one from a loaded test
+    machine (its heartbeat thread held off for 100 ms) would be read as the board's doing."""
+    board.set_config("link_timeout", s)
+
+
 def test_a_link_timeout_during_a_push_is_said_and_the_push_done_again(hand_on, sim_url, sim_of):
     # (sim_of: a simulator of ours, whose host side this test may silence)
     sim_of(sim_url("fingers"))
     hand = hand_on(("fingers",))
     b = hand.boards["fingers"]
+    _slow_link_timeout(b)
     t = _mute_host_during_pushes(b, 1, times=1)
     report = run_selftest(hand, Operator(), SelfTestOptions(joints=("index_mcp",)))
     t.join(5)
@@ -180,6 +188,7 @@ def test_a_second_link_timeout_in_one_push_is_unsafe(hand_on, sim_url, sim_of):
     sim_of(sim_url("fingers"))
     hand = hand_on(("fingers",))
     b = hand.boards["fingers"]
+    _slow_link_timeout(b)
     t = _mute_host_during_pushes(b, 1, times=2)
     report = run_selftest(hand, Operator(), SelfTestOptions(joints=("index_mcp",)))
     t.join(5)
@@ -194,6 +203,7 @@ def test_a_link_timeout_before_a_servo_move_is_said_and_the_move_sent_again(hand
     sim_of(sim_url("thumb"))
     hand = hand_on(("thumb",))
     b = hand.boards["thumb"]
+    _slow_link_timeout(b)
     real, muted = b.command, []
 
     def command(name, *a, **kw):  # the host stalls just before its first servo target
