@@ -24,23 +24,60 @@ inline int16_t sat16(int32_t v) {
 
 inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 
-// a · b for an a known to fit 16 bits. On the AVR a 16x32 product is a library call half
-// the price of the 32x32 one, but GCC only picks it while it can see the 16-bit operand;
-// once range analysis proves a 32-bit value fits (a clamp), it drops the cast and multiplies
-// 32x32. The empty asm hides where a came from, so the narrow operand stays narrow.
+// a · b (mod 2^32) for a 16-bit a. On the AVR a library call costs more than its multiplies:
+// its operands and result sit in fixed registers (the caller moves them there and spills what
+// it kept in the call-clobbered ones). Inline, the seven 8x8 MULs of the low 32 bits of the
+// product go wherever the register allocator likes; a signed a is the unsigned product less
+// b·2^16. (GCC's own 16x32 call it would otherwise choose only while it can still see the
+// 16-bit operand: once range analysis proves a 32-bit value fits, it multiplies 32x32.)
+// tests/avr/test_fixed_point_avr.py checks both against the compiler's 64-bit product on the chip.
+#if defined(__AVR__)
+#define SYNHAND_MUL16X32_LO32(r, a, b, z)                            \
+  "mul  %A[" a "], %A[" b "]\n\t" "mov %A[" r "], r0\n\t" "mov %B[" r "], r1\n\t" \
+  "mul  %A[" a "], %C[" b "]\n\t" "mov %C[" r "], r0\n\t" "mov %D[" r "], r1\n\t" \
+  "mul  %B[" a "], %B[" b "]\n\t" "add %C[" r "], r0\n\t" "adc %D[" r "], r1\n\t" \
+  "clr  %[" z "]\n\t"                                                          \
+  "mul  %A[" a "], %B[" b "]\n\t" "add %B[" r "], r0\n\t" "adc %C[" r "], r1\n\t" \
+  "adc  %D[" r "], %[" z "]\n\t"                                               \
+  "mul  %B[" a "], %A[" b "]\n\t" "add %B[" r "], r0\n\t" "adc %C[" r "], r1\n\t" \
+  "adc  %D[" r "], %[" z "]\n\t"                                               \
+  "mul  %A[" a "], %D[" b "]\n\t" "add %D[" r "], r0\n\t"                      \
+  "mul  %B[" a "], %C[" b "]\n\t" "add %D[" r "], r0\n\t"                      \
+  "clr  __zero_reg__\n\t"
+#endif
+
 inline int32_t mul16x32(int16_t a, int32_t b) {
 #if defined(__AVR__)
-  __asm__("" : "+r"(a));
+  uint32_t r;
+  uint8_t z;
+  __asm__(SYNHAND_MUL16X32_LO32("r", "a", "b", "z")
+          "sbrs %B[a], 7\n\t"
+          "rjmp 1f\n\t"
+          "sub  %C[r], %A[b]\n\t"
+          "sbc  %D[r], %B[b]\n\t"
+          "1:\n\t"
+          : [r] "=&r"(r), [z] "=&r"(z)
+          : [a] "r"(a), [b] "r"(b)
+          : "r0");
+  return static_cast<int32_t>(r);
+#else
+  return static_cast<int32_t>(static_cast<uint32_t>(static_cast<int32_t>(a)) * static_cast<uint32_t>(b));
 #endif
-  return static_cast<int32_t>(a) * b;
 }
 
-// a · b for an unsigned 16-bit a (the same reason: GCC's 16x32 multiply, not the 32x32 one).
+// a · b (mod 2^32) for an unsigned 16-bit a.
 inline int32_t mulu16x32(uint16_t a, int32_t b) {
 #if defined(__AVR__)
-  __asm__("" : "+r"(a));
-#endif
+  uint32_t r;
+  uint8_t z;
+  __asm__(SYNHAND_MUL16X32_LO32("r", "a", "b", "z")
+          : [r] "=&r"(r), [z] "=&r"(z)
+          : [a] "r"(a), [b] "r"(b)
+          : "r0");
+  return static_cast<int32_t>(r);
+#else
   return static_cast<int32_t>(static_cast<uint32_t>(a) * static_cast<uint32_t>(b));
+#endif
 }
 
 // Rounds a float to the nearest int32 and saturates, for converting a config value once.

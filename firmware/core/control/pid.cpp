@@ -92,7 +92,7 @@ int16_t Pid::update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
   const int16_t e = error16(setpoint, measurement);
 
   // P
-  int32_t pd = static_cast<int32_t>(clamp16(e, e_lim_p_)) * kp_q16_;
+  int32_t pd = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
 
   // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
   if (kd_q12_) {
@@ -101,7 +101,7 @@ int16_t Pid::update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
     int16_t dm = static_cast<int16_t>(dm32 > 2047 ? 2047 : (dm32 < -2047 ? -2047 : dm32));
     if (ticks > 1) dm = div_small(dm, ticks);
     d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
-    pd -= static_cast<int32_t>(clamp16(d_q4_, d_lim_q4_)) * kd_q12_;
+    pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
   }
   prev_meas_ = measurement;
   has_prev_ = true;
@@ -109,7 +109,7 @@ int16_t Pid::update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
 
   // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
   // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
-  int32_t inc = static_cast<int32_t>(clamp16(e, e_lim_i_)) * ki_q24_;
+  int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
   if (ticks != 1) inc *= ticks;  // ticks <= 4 keeps |inc| <= 2^30
   const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
   integ_frac_ = static_cast<uint8_t>(frac);

@@ -7,6 +7,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "core/control/fixed_point.h"
+
 namespace synhand {
 
 struct TorqueModelConfig {
@@ -62,7 +64,7 @@ inline int16_t current_ma_from_adc_q8(int32_t counts_q8) {
 }
 // For the joint's current filter, Q10 counts: 625/2^6/2^10 = 625/2^16, a byte-aligned shift.
 inline int16_t current_ma_from_adc_q10(uint32_t counts_q10) {
-  return static_cast<int16_t>((counts_q10 * 625u + 32768u) >> 16);  // 1023·1024·625 < 2^32
+  return static_cast<int16_t>((static_cast<uint32_t>(mulu16x32(625u, static_cast<int32_t>(counts_q10))) + 32768u) >> 16);  // 1023·1024·625 < 2^32
 }
 uint16_t adc_counts_for_current_ma(int16_t ma);
 

@@ -1,0 +1,83 @@
+// fixed_point_check.cpp — the AVR-only inline assembly of core/control/fixed_point.h checked on
+// the chip (under simavr) against the compiler's own 64-bit product: edge values, every 16-bit
+// a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
+// USART0, then sleeps. Built and run by tests/avr/test_fixed_point_avr.py.
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "core/control/fixed_point.h"
+
+using synhand::mul16x32;
+using synhand::mulu16x32;
+
+namespace {
+
+int put(char c, FILE*) {
+  while (!(UCSR0A & (1 << UDRE0))) {
+  }
+  UDR0 = c;
+  return 0;
+}
+FILE out;
+
+uint32_t state = 0x12345678u;
+uint32_t next() {  // xorshift32
+  state ^= state << 13;
+  state ^= state >> 17;
+  state ^= state << 5;
+  return state;
+}
+
+// Laundered through volatile, so the compiler cannot fold or narrow the reference.
+volatile int16_t va;
+volatile uint16_t vu;
+volatile int32_t vb;
+
+uint32_t n = 0;
+bool check(int16_t a, int32_t b) {
+  va = a;
+  vb = b;
+  const int32_t got = mul16x32(va, vb);
+  const int32_t want = static_cast<int32_t>(static_cast<uint32_t>(static_cast<int64_t>(va) * vb));
+  vu = static_cast<uint16_t>(a);
+  const int32_t gotu = mulu16x32(vu, vb);
+  const int32_t wantu = static_cast<int32_t>(static_cast<uint32_t>(static_cast<uint64_t>(vu) * static_cast<uint32_t>(vb)));
+  n += 2;
+  if (got == want && gotu == wantu) return true;
+  fprintf(&out, "FAIL a=%d b=%ld mul16x32=%ld want %ld mulu16x32=%ld want %ld\n", a, static_cast<long>(b),
+          static_cast<long>(got), static_cast<long>(want), static_cast<long>(gotu), static_cast<long>(wantu));
+  return false;
+}
+
+bool run() {
+  static const int32_t edges_b[] = {0, 1, -1, 2, 255, 256, 65535, 65536, -65536, 0x7FFF, 0x8000, 0x7FFFFFFFL,
+                                    -0x7FFFFFFFL - 1, 0x12345678L, -0x12345678L, 0x00FF00FFL, 0x7F7F7F7FL, 19660,
+                                    655, 1L << 29, -(1L << 29), 1L << 28};
+  static const int16_t edges_a[] = {0, 1, -1, 2, -2, 127, 128, -128, 255, 256, 32767, -32768, 1000, -1000, 625};
+  for (int16_t a : edges_a)
+    for (int32_t b : edges_b)
+      if (!check(a, b)) return false;
+  // every a, against a few b
+  for (int32_t a = -32768; a <= 32767; a += 1)
+    if (!check(static_cast<int16_t>(a), (a & 1) ? 0x7FFFFFFFL - a : 0x40000000L + a * 3)) return false;
+  for (uint16_t i = 0; i < 20000; ++i) {
+    const uint32_t r = next();
+    if (!check(static_cast<int16_t>(r), static_cast<int32_t>(next()))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main() {
+  UCSR0B = 1 << TXEN0;
+  fdev_setup_stream(&out, put, nullptr, _FDEV_SETUP_WRITE);
+  if (run()) fprintf(&out, "PASS %lu\n", static_cast<unsigned long>(n));
+  cli();
+  sleep_cpu();
+  for (;;) {
+  }
+}
