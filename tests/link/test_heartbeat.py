@@ -262,3 +262,23 @@ def test_closing_the_session_stops_the_heartbeat(tmp_path, sim_of):
     assert sim.call(lambda s: s.tap_accepted("thumb")) == []  # silence after the goodbye
     assert not sim.call(lambda s: s.faults("thumb")) & LINK_TIMEOUT_BIT
     assert sim.call(lambda s: s.state("thumb")) != g.BoardState.SAFE
+
+
+def test_a_simulated_boards_link_rides_out_a_host_that_cannot_send(sim_url):
+    """sim:// and simavr:// ports have a descriptor (a pipe into the simulated board's receive
+    line; the connection to simavr's UART), so the heartbeat process beats for them too: the
+    host's sending threads held off for 0.6 s (the send and heartbeat locks held, as a loaded
+    interpreter holds them off) while the simulator runs on is no link timeout."""
+    with Board(sim_url("fingers")) as b:
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and not (b._beater_proc is not None and b._beater_ready):
+            time.sleep(0.02)
+        assert b._beater_proc is not None and b._beater_ready, "no heartbeat process on this port"
+        events = _safe_events(b)
+        b.clear_faults()
+        with b._beater_lock, b._tx_lock:
+            time.sleep(0.6)
+        time.sleep(0.1)
+        faults = b.faults()
+    assert not faults["latched"] & LINK_TIMEOUT_BIT and not events, fault_names(faults["latched"])
+    assert faults["state"] == g.BoardState.RUNNING

@@ -135,10 +135,21 @@ def _until_safe(board, cap_s: float = 20.0) -> None:
         time.sleep(0.002)
 
 
+def _frozen(board):
+    """A host frozen as a whole: nothing sent (the send lock held) and its heartbeat process's
+    lease not renewed (the heartbeat lock held), so the heartbeat stops once the lease lapses."""
+    import contextlib
+
+    stack = contextlib.ExitStack()
+    stack.enter_context(board._beater_lock)
+    stack.enter_context(board._tx_lock)
+    return stack
+
+
 def _mute_host_during_pushes(board, ch: int, times: int):
     """A host too busy to send (its heartbeat too), in each of the first `times` pushes of channel
-    `ch`: holds the board's send lock from the push's first torque-mode frame until the board has
-    gone to its safe state (timed on the board's clock: simavr may run slower than real time)."""
+    `ch`: frozen from the push's first torque-mode frame until the board has gone to its safe
+    state (timed on the board's clock: simavr may run slower than real time)."""
     import threading
     import time
 
@@ -150,7 +161,7 @@ def _mute_host_during_pushes(board, ch: int, times: int):
                 if tel is not None and (tel.fields["modes"] >> (2 * ch)) & 3 == g.Mode.TORQUE:
                     break
                 time.sleep(0.002)
-            with board._tx_lock:
+            with _frozen(board):
                 _until_safe(board)
             while (board.latest["telemetry"].fields["modes"] >> (2 * ch)) & 3 == g.Mode.TORQUE:
                 time.sleep(0.002)
@@ -163,7 +174,7 @@ def _mute_host_during_pushes(board, ch: int, times: int):
 def _slow_link_timeout(board, s: float = 0.5) -> None:
     """A longer link_timeout (in RAM) for the tests that silence the host on purpose: the one
     timeout each injects is their subject, and a second, accidental one from a loaded test
-    machine (its heartbeat thread held off for 100 ms) would be read as the board's doing."""
+    machine would be read as the board's doing."""
     board.set_config("link_timeout", s)
 
 
@@ -209,7 +220,7 @@ def test_a_link_timeout_before_a_servo_move_is_said_and_the_move_sent_again(hand
     def command(name, *a, **kw):  # the host stalls just before its first servo target
         if name == "set_position" and not muted:
             muted.append(name)
-            with b._tx_lock:
+            with _frozen(b):
                 _until_safe(b)
         return real(name, *a, **kw)
 

@@ -63,19 +63,26 @@ class RealtimeSim:
         self._pty: dict[str, tuple[int, int]] = {}  # role -> (master fd, slave fd)
         self._pty_reset: dict[str, float | None] = {}  # role -> bootloader ms after an open's reset, None: no reset
         self._pty_out: dict[str, bytearray] = {}     # role -> bytes the client has not taken yet
+        self._line_fds: dict[str, list[int]] = {r: [] for r in ROLES}  # role -> fds of sim:// ports' pipes
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="synhand-sim", daemon=True)
         self._thread.start()
 
     # ---- used by the sim:// port ----
-    def attach(self, role: str) -> None:
+    def attach(self, role: str, line_fd: int | None = None) -> None:
+        """A sim:// port opened on the board; line_fd, a descriptor whose bytes are the host's too
+        (the read end of the port's fileno() pipe), read on every step."""
         with self.lock:
             self._attached[role] += 1
             self._rx[role].clear()
+            if line_fd is not None:
+                self._line_fds[role].append(line_fd)
 
-    def detach(self, role: str) -> None:
+    def detach(self, role: str, line_fd: int | None = None) -> None:
         with self.lock:
             self._attached[role] = max(0, self._attached[role] - 1)
+            if line_fd in self._line_fds[role]:
+                self._line_fds[role].remove(line_fd)
 
     def write(self, role: str, data: bytes) -> None:
         with self.lock:
@@ -229,6 +236,15 @@ class RealtimeSim:
                                     self._boot_until[role] = now + boot_ms / 1000.0
                     if incoming and not self._boot_until[role]:
                         self.sim.write(role, incoming)
+                for role, fds in self._line_fds.items():
+                    for fd in fds:
+                        try:
+                            incoming = os.read(fd, 4096)
+                        except (BlockingIOError, OSError):
+                            continue
+                        # whole frames: the writer writes one at a time, below PIPE_BUF
+                        if incoming and not self._boot_until[role] and not self.is_gone(role):
+                            self.sim.write(role, incoming)
                 if dt_us > 0:
                     self.sim.step_us(dt_us)
                 got = False

@@ -4,9 +4,15 @@
     sim://thumb?seed=3       options: seed, eeprom=<folder>, reset=0|1 (default 1: opening
                              the port resets the board, as on a real Mega), boot_ms=<ms>
                              (bootloader time after that reset, bytes sent meanwhile are lost)
+
+`fileno()` is the write end of a pipe into the board's receive line, for a writer outside this
+interpreter: the host's heartbeat process (link/beater.py) beats through it as it does through a
+real port's descriptor, so a Python process whose threads are held off (the GIL, a collection)
+keeps its simulated boards' link alive as it keeps a Mega's.
 """
 from __future__ import annotations
 
+import os
 import time
 
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
@@ -20,6 +26,7 @@ class Serial(SerialBase):
     def __init__(self, *args, **kwargs):
         self._sim = None  # the RealtimeSim behind the port, once open
         self._role = ""
+        self._pipe: tuple[int, int] | None = None  # (read end, write end) of the fileno() pipe
         super().__init__(*args, **kwargs)
 
     def open(self):
@@ -35,7 +42,11 @@ class Serial(SerialBase):
         if sim.is_gone(role):
             raise SerialException(f"{self.port}: could not open port: the board is unplugged")
         self._sim, self._role = sim, role
-        sim.attach(role)
+        r, w = os.pipe()
+        os.set_blocking(r, False)
+        os.set_blocking(w, False)  # a full pipe is a board not reading: the writer skips a beat
+        self._pipe = (r, w)
+        sim.attach(role, r)
         if opts.get("reset", "1") != "0":
             sim.reset(role, 2)
             boot_ms = float(opts.get("boot_ms", 0))
@@ -62,8 +73,18 @@ class Serial(SerialBase):
 
     def close(self):
         if self.is_open and self._sim:
-            self._sim.detach(self._role)
+            self._sim.detach(self._role, self._pipe[0] if self._pipe else None)
+        if self._pipe:
+            for fd in self._pipe:
+                os.close(fd)
+            self._pipe = None
         self.is_open = False
+
+    def fileno(self) -> int:
+        """The write end of a pipe into the board's receive line (see the module's doc)."""
+        if not self.is_open or self._pipe is None:
+            raise PortNotOpenError()
+        return self._pipe[1]
 
     def _reconfigure_port(self):
         pass

@@ -97,6 +97,13 @@ class Serial(SerialBase):
     def _reconfigure_port(self):
         pass  # the simulated UART runs at what the firmware set; baud and framing are the image's
 
+    def fileno(self) -> int:
+        """The connection to the board's UART, for a writer outside this interpreter (the host's
+        heartbeat process, link/beater.py), as a real port's descriptor is."""
+        if not self.is_open or self._sock is None:
+            raise PortNotOpenError()
+        return self._sock.fileno()
+
     def _check(self):
         if not self.is_open or self._sock is None:
             raise PortNotOpenError()
