@@ -66,6 +66,9 @@ class RealtimeSim:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="synhand-sim", daemon=True)
         self._thread.start()
+        from synhand.sim.control import serve_from_env
+
+        serve_from_env(self)  # a test's faults and unplugs from another process (SYNHAND_SIM_CONTROL)
 
     # ---- used by the sim:// port ----
     def attach(self, role: str) -> None:
