@@ -168,3 +168,38 @@ def test_a_skeleton_of_measured_joints_with_gaps_uses_home(model):
 
     q = np.full(model.n_joints, np.nan)
     assert skeleton(model, q).digest() == skeleton(model, model.home).digest()
+
+
+def test_the_signal_stream_carries_the_kept_frames_to_the_web_servers_buffer(model):
+    import multiprocessing as mp
+    import threading
+    import time
+
+    from synhand.ui.signals import SignalTap, receive
+
+    rx, tx = mp.Pipe(duplex=False)
+    tap = SignalTap(tx, telemetry_hz=250, rate_hz=50, period_s=0.01).start()
+    buf = SignalBuffer(model)
+    t = threading.Thread(target=receive, args=(rx, buf), daemon=True)
+    t.start()
+    for k in range(100):
+        tap.on_frame("fingers", SimpleNamespace(name="telemetry", fields={"position": [k] * 8, "current": [1] * 4,
+                                                                         "torque": [2] * 4, "other": [0] * 40}))
+    tap.on_frame("thumb", SimpleNamespace(name="accel_bulk", fields={"count": 2, "samples": [0] * 6 + [3, 4, 0, 0, 0, 0]}))
+    tap.on_frame("fingers", {"link": "lost"})
+    deadline = time.monotonic() + 10
+    while (buf.frames < 100 or not buf.accel) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert buf.frames == 100 and len(buf.telemetry["fingers"]) == 20      # one in five, sent
+    s = buf.series(10.0, max_points=50)
+    assert s["position"]["index_mcp"][-1][1] == pytest.approx(99 * g_lsb(), abs=1e-4)
+    assert s["accel"]["wrist"][-1][1] > 0
+    tap.stop()                                                            # the pipe closes: the receiver ends
+    rx.close()
+    t.join(5)
+
+
+def g_lsb():
+    from synhand.protocol import generated as g
+
+    return g.CONSTANTS["position_lsb_rad"]

@@ -2,11 +2,22 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, add_port_args
 from synhand.cli.help import parser
 from synhand.paths import default_runs_dir
+
+
+WEB_NICE = 10   # the web server's niceness above the hand process's
+
+
+def _lower_priority(by: int) -> None:
+    try:
+        os.nice(by)   # this thread (uvicorn's) and the threads it starts from now on
+    except (OSError, AttributeError):
+        pass
 
 
 def _listen(text: str):
@@ -48,15 +59,17 @@ def cmd_ui(args) -> int:
         import nicegui  # noqa: F401  (only this command needs it)
     except ImportError:
         raise CliError("the console needs NiceGUI: pip install 'synhand[ui]'", EXIT_USAGE) from None
-    from synhand.ui.console import Console
     from synhand.ui.page import serve
+    from synhand.ui.remote import RemoteConsole
 
     syn = load_or_learn(args.model)
-    # The control loop shares the interpreter with the web server: a shorter GIL switch interval
-    # (5 ms by default, the whole period of the 200 Hz loop) lets its thread in on time.
-    sys.setswitchinterval(0.0005)
     gate = TokenGate(required=not listen.loopback)
-    console = Console(args.port, sim_seed=args.sim_seed, synergy=syn, runs_dir=args.runs, gate=gate).start()
+    # The hand (boards, trials, the simulated boards) in a process of its own, this one serves the
+    # page: they share no interpreter, so the page never holds up the control loop.
+    console = RemoteConsole(args.port, sim_seed=args.sim_seed, synergy=syn, runs_dir=args.runs, gate=gate).start()
+    # On a busy machine the web server yields the CPU to the hand process (started before this,
+    # it keeps its priority): the page may update less often, the loop keeps its rate.
+    _lower_priority(WEB_NICE)
     print(f"synhand ui: {listen.url}", flush=True)
     if gate.required:
         print(f"synhand ui: token {gate.token} (the page asks for it; {listen.url}?token={gate.token})", flush=True)

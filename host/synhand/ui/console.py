@@ -1,18 +1,21 @@
 """console.py — the console's hand: its boards, their state, the staged edits, the eigengrasp
 pose and the trials, for every tab of the page; the page only shows it and calls it.
 
-The hand is opened once for the console (the same `--port` choice as every command); the
-console is never in the control path: a trial runs on its own thread with the same
-TrialRunner and recording as `synhand trial run`, and the page reads the hand's latest
-telemetry and the decimated signal buffer on its timers. Closing a tab changes nothing in
-a trial. Every call that moves or changes the hand takes the calling tab and refuses a tab
-that does not control the hand (access.Control), and a value out of range (staging).
+`synhand ui` builds the Console in a process of its own, the hand process (handproc.py), for
+the console's whole life: the page calls it through a proxy, and every method the page calls
+(REMOTE) takes and returns plain data. The hand is opened once for the console (the same
+`--port` choice as every command); a trial runs on its own thread with the same TrialRunner
+and recording as `synhand trial run`, and the page reads the hand's latest telemetry and the
+decimated signal buffer on its timers. Closing a tab changes nothing in a trial. Every call
+that moves or changes the hand takes the calling tab and refuses a tab that does not control
+the hand (access.Control), and a value out of range (staging).
 """
 from __future__ import annotations
 
 import collections
 import itertools
 import logging
+import os
 import random
 import shutil
 import tempfile
@@ -103,8 +106,14 @@ class TrialJob:
 
 
 class Console:
+    # What the page calls (through the hand process's proxy): plain data in and out.
+    REMOTE = ("state", "status", "boards", "board_details", "joint_rows", "signal_rows", "join_tab", "leave_tab",
+              "take_control", "stage_joint", "discard_joints", "apply_joints", "clear_faults", "read_config",
+              "stage_config", "apply_config", "save_config", "apply_pose", "start_trials", "stop_trials",
+              "busy", "job_state")
+
     def __init__(self, ports=None, *, sim_seed: int = 1, synergy=None, runs_dir: str | Path = "runs",
-                 gate: TokenGate | None = None, telemetry_hz: int = 250, hand_factory=None):
+                 gate: TokenGate | None = None, telemetry_hz: int = 250, hand_factory=None, signals_to=None):
         from synhand.model.handmodel import load_hand
 
         self.ports = ports
@@ -129,11 +138,19 @@ class Console:
         self._lock = threading.RLock()
         self._closing = threading.Event()
         self._unsub = None
+        self._tap = None
+        if signals_to is not None:   # the web server's process keeps the charts' buffer (signals.SignalTap)
+            from synhand.ui.signals import SignalTap
+
+            self._tap = SignalTap(signals_to, telemetry_hz=telemetry_hz)
+        self._tap_unsub = None
         self.last_applied: dict = {"seq": 0, "t": None, "amplitudes": None, "q": None}
         self._monitor = threading.Thread(target=self._watch, name="console-monitor", daemon=True)
 
     # ------------------------------------------------------------------ the hand
     def start(self) -> "Console":
+        if self._tap is not None:
+            self._tap.start()
         self._try_open()
         self._monitor.start()
         return self
@@ -157,6 +174,8 @@ class Console:
                 return False
             self.hand, self.open_error = hand, ""
             self._unsub = hand.subscribe(self.signals.on_frame)
+            if self._tap is not None:
+                self._tap_unsub = hand.subscribe(self._tap.on_frame)
             self._accel(True)
             return True
 
@@ -185,9 +204,13 @@ class Console:
             if self.hand is not None:
                 if self._unsub:
                     self._unsub()
+                if self._tap_unsub:
+                    self._tap_unsub()
                 self._accel(False)
                 self.hand.close()
                 self.hand = None
+        if self._tap is not None:
+            self._tap.stop()
 
     def _need_hand(self):
         if self.hand is None:
@@ -264,12 +287,47 @@ class Console:
                 "staged": {n: [e.kind, e.value] for n, e in self.joints.edits.items()},
                 "loop_hz": round(self.loop.rate(), 1), "busy": self.busy(),
                 "job": self.job.as_dict() if self.job else None,
-                "telemetry_frames": self.signals.frames}
+                "telemetry_frames": self.signals.frames, "hand_pid": os.getpid()}
+
+    def status(self, tab: str | None = None, joints: bool = False, measured: bool = False) -> dict:
+        """What a tab's slow timer shows, in one call: control, boards, the trial job, the loop
+        rate; the joint rows and the measured joint angles when asked."""
+        hand = self.hand
+        out = {"controller": self.control.is_controller(tab), "control": self.control.describe(tab),
+               "boards": self.boards(), "busy": self.busy(), "loop_hz": round(self.loop.rate(), 1),
+               "job": self.job.as_dict() if self.job else None, "frames": self.signals.frames}
+        if joints:
+            out["joints"] = self.joint_rows()
+        if measured and hand is not None:
+            out["measured_q"] = [_num(v) for v in hand.measured()["q"]]
+        return out
+
+    def job_state(self) -> dict | None:
+        return self.job.as_dict() if self.job else None
+
+    def signal_rows(self, window_s: float = 10.0, max_points: int = 150) -> dict:
+        """The chart timer's one call: the window's decimated telemetry, unconverted
+        (signals.series_of converts it where the page runs)."""
+        return self.signals.rows(float(window_s), int(max_points))
+
+    # ------------------------------------------------------------------ tabs
+    def join_tab(self, tab: str, name: str | None = None) -> bool:
+        return self.control.join(tab, name)
+
+    def leave_tab(self, tab: str) -> None:
+        self.control.leave(tab)
+
+    def take_control(self, tab: str) -> None:
+        self.control.take(tab)
 
     # ------------------------------------------------------------------ diagnosis
     def stage_joint(self, tab, joint: str, kind: str, value) -> None:
         self.control.require(tab)
         self.joints.stage(joint, kind, value)
+
+    def discard_joints(self, tab, joint: str | None = None) -> None:
+        self.control.require(tab)
+        self.joints.discard(joint)
 
     def apply_joints(self, tab) -> dict:
         hand = self._may_move(tab)
@@ -319,10 +377,17 @@ class Console:
             b.save_config()
 
     # ------------------------------------------------------------------ eigengrasps
-    def apply_pose(self, tab, pose: EigengraspPose | None = None) -> None:
-        """Sends a tab's eigengrasp pose (position mode, every joint) to the boards."""
+    def apply_pose(self, tab, amplitudes=None) -> None:
+        """Sends a tab's eigengrasp pose (its amplitudes a1..an, checked; position mode, every
+        joint) to the boards; without amplitudes, the console's own pose."""
         hand = self._may_move(tab)
-        pose = pose or self.pose
+        if amplitudes is None:
+            pose = self.pose
+        elif isinstance(amplitudes, EigengraspPose):
+            pose = amplitudes
+        else:
+            pose = EigengraspPose(self.syn, self.model)
+            pose.set_all(list(amplitudes))
         q = pose.q_target()
         hand.check_positions(q)
         hand.set_modes("position")
@@ -340,9 +405,10 @@ class Console:
     def start_trials(self, tab, *, objects, distribution="synergy", multipliers=(0.6,), repetitions=1,
                      repetition=1, perturbation="full", order="linear,rotation", hold_s=5.0, squeeze_s=1.5,
                      control_hz=200.0, cool_timeout_s=180.0, record=True, batch: str | None = None,
-                     seed: int = 1, analyse: bool = True) -> TrialJob:
+                     seed: int = 1, analyse: bool = True) -> dict:
         """One trial (one object, one multiplier, repetitions=1) or a batch, on a thread; the
-        parameters are checked (TrialParams.validate, the object by the model) before it starts."""
+        parameters are checked (TrialParams.validate, the object by the model) before it starts.
+        Returns the job as the page shows it (TrialJob.as_dict)."""
         from synhand.model.grasp import check_multiplier
         from synhand.trial.runner import TrialError, TrialParams
 
@@ -373,7 +439,7 @@ class Console:
         self._job_thread = threading.Thread(target=self._run_job, args=(hand, job, analyse), name="console-trial",
                                             daemon=True)
         self._job_thread.start()
-        return job
+        return job.as_dict()
 
     def stop_trials(self, tab) -> None:
         self.control.require(tab)
@@ -458,12 +524,9 @@ class Console:
     # ------------------------------------------------------------------ recordings
     def recordings(self, limit: int = 200) -> list[Path]:
         """Trial folders under the runs folder, newest first."""
-        if not self.runs_dir.is_dir():
-            return []
-        found = [m.parent for m in self.runs_dir.glob("*/meta.json")] + \
-                [m.parent for m in self.runs_dir.glob("*/*/meta.json")]
-        found = [f for f in found if (f / "accel.csv").exists()]
-        return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)[:limit]
+        from synhand.ui.replay import recordings
+
+        return recordings(self.runs_dir, limit)
 
 
 def _num(v):

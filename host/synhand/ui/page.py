@@ -1,8 +1,16 @@
 """page.py — the console's NiceGUI page: a thin layer over console.Console (every decision —
-ranges, staging, control, token, pose — is made there or in the modules it uses)."""
+ranges, staging, control, pose sent — is made there or in the modules it uses).
+
+It runs in the web server's process; the Console runs in the hand process (handproc.py) and
+`console` here is its proxy (remote.RemoteConsole): every call returns plain data, an error
+raised there is raised here with its type and message. The page keeps here what needs no hand:
+the hand model and the skeletons drawn from it, each tab's eigengrasp sliders and their
+prediction, the token gate, the replay of recordings (files of the runs folder).
+"""
 from __future__ import annotations
 
 import json
+import os
 import time
 
 from nicegui import app, ui
@@ -10,8 +18,11 @@ from fastapi import Request
 from fastapi.responses import JSONResponse
 
 from synhand.ui.access import NotController
-from synhand.ui.console import Console, ConsoleBusy
+from synhand.ui.console import ConsoleBusy
+from synhand.ui.handproc import HandProcessError
 from synhand.ui.pose import AmplitudeError, EigengraspPose, skeleton
+from synhand.ui.replay import recordings
+from synhand.ui.signals import series_of
 from synhand.ui.staging import RangeError
 
 SCALE = 25.0            # scene units per metre
@@ -73,14 +84,19 @@ def _chart(title: str, names: list[str], unit: str, window: float, cls: str):
                    for i, n in enumerate(names)]}).classes(f"w-full h-56 {cls}")
 
 
-def build(console: Console) -> None:
-    model = console.model
+def build(console) -> None:
+    """The page and /api/state over `console` (a remote.RemoteConsole, or a Console in this process)."""
 
     @app.get("/api/state")
     def api_state(request: Request):
         if not console.gate.check(request.query_params.get("token")):
             return JSONResponse({"error": "token required"}, status_code=403)
-        return JSONResponse(json.loads(json.dumps(console.state(), default=str)))
+        try:
+            st = console.state()
+        except HandProcessError as e:
+            return JSONResponse({"error": str(e)}, status_code=503)
+        st["web_pid"] = os.getpid()
+        return JSONResponse(json.loads(json.dumps(st, default=str)))
 
     @ui.page("/")
     def index(token: str | None = None):
@@ -107,12 +123,18 @@ def build(console: Console) -> None:
             box.on("keydown.enter", enter)
 
 
-def _console_page(console: Console, client) -> None:
+def _console_page(console, client) -> None:
     model = console.model
     tab = client.id
-    console.control.join(tab)
-    client.on_delete(lambda: console.control.leave(tab))
-    errors = {}
+    console.join_tab(tab)
+
+    def left():
+        try:
+            console.leave_tab(tab)
+        except HandProcessError:
+            pass   # the console is closing
+    client.on_delete(left)
+    last = {"controller": False, "busy": False}   # the slow timer's last status
 
     def guard(fn):
         def run(*a, **k):
@@ -132,17 +154,19 @@ def _console_page(console: Console, client) -> None:
     with ui.row().classes("w-full items-center"):
         ui.label("synhand console").classes("text-h6")
         ctl = ui.label("").classes("control-status")
-        take = ui.button("Take control", on_click=lambda: (console.control.take(tab), refresh_status())) \
+        take = ui.button("Take control", on_click=guard(lambda: (console.take_control(tab), refresh_status()))) \
             .classes("take-control").props("dense")
         boards_lbl = ui.label("").classes("board-status")
     err = ui.label("").classes("ui-error text-negative")
 
-    def refresh_status():
-        mine = console.control.is_controller(tab)
-        ctl.set_text(console.control.describe(tab))
+    def refresh_status(st: dict | None = None):
+        st = st or console.status(tab)
+        mine = st["controller"]
+        last.update(controller=mine, busy=st["busy"])
+        ctl.set_text(st["control"])
         take.set_visibility(not mine)
         parts = []
-        for b in console.boards():
+        for b in st["boards"]:
             parts.append(f"{b['role']}: {'connected' if b['connected'] else 'DISCONNECTED'}")
         boards_lbl.set_text("  ·  ".join(parts))
         for el in controls:
@@ -165,7 +189,8 @@ def _console_page(console: Console, client) -> None:
                      ("heat", "heat %"), ("limits", "limits rad"), ("staged", "staged"))]
             jt = ui.table(columns=cols, rows=[], row_key="joint").props("dense flat").classes("joint-table w-full")
             with ui.row().classes("items-end"):
-                jsel = ui.select([j.name for j in model.joints], value=model.joints[1].name, label="joint")
+                jsel = ui.select([j.name for j in model.joints], value=model.joints[1].name, label="joint") \
+                    .classes("stage-joint-select")
                 ksel = ui.select(["position", "torque"], value="position", label="set")
                 jval = ui.number("value (rad | N·m)", value=0.0, format="%.4f").classes("joint-value")
                 rng = ui.label("")
@@ -173,7 +198,7 @@ def _console_page(console: Console, client) -> None:
                                                                refresh_joints()))).classes("stage-joint")
                 b2 = ui.button("Apply changes", on_click=guard(lambda: (console.apply_joints(tab), refresh_joints()))) \
                     .classes("apply-joints")
-                b3 = ui.button("Discard", on_click=lambda: (console.joints.discard(), refresh_joints()))
+                b3 = ui.button("Discard", on_click=guard(lambda: (console.discard_joints(tab), refresh_joints())))
                 controls += [b1, b2, b3]
 
             def show_range():
@@ -189,20 +214,22 @@ def _console_page(console: Console, client) -> None:
             ui.label("Faults and boards").classes("text-subtitle1")
             fault_box = ui.column()
             with ui.row():
-                ui.button("Refresh boards", on_click=guard(lambda: refresh_boards()))
+                ui.button("Refresh boards", on_click=guard(lambda: refresh_boards())).classes("refresh-boards")
             ui.label("Config").classes("text-subtitle1")
             with ui.row().classes("items-end"):
                 csel = ui.select(list(model.board_map()), value=list(model.board_map())[0], label="board")
-                ui.button("Read config", on_click=guard(lambda: read_cfg()))
-                ckey = ui.select([], label="parameter").classes("w-64")
-                cval = ui.number("value").classes("w-32")
-                crng = ui.label("")
-                c1 = ui.button("Stage", on_click=guard(lambda: stage_cfg()))
-                c2 = ui.button("Apply config", on_click=guard(lambda: (ui.notify(f"{console.apply_config(tab)} values set"), read_cfg())))
+                ui.button("Read config", on_click=guard(lambda: read_cfg())).classes("read-config")
+                ckey = ui.select([], label="parameter", with_input=True).classes("w-64 config-key")
+                cval = ui.number("value").classes("w-32 config-value")
+                crng = ui.label("").classes("config-range")
+                c1 = ui.button("Stage", on_click=guard(lambda: stage_cfg())).classes("stage-config")
+                c2 = ui.button("Apply config", on_click=guard(lambda: (ui.notify(f"{console.apply_config(tab)} values set"),
+                                                                       read_cfg()))).classes("apply-config")
                 c3 = ui.button("Save to EEPROM", on_click=guard(lambda: (console.save_config(tab), ui.notify("saved"))))
                 controls += [c1, c2, c3]
             ccols = [{"name": k, "label": k, "field": k} for k in ("label", "value", "unit", "min", "max", "default")]
-            ct = ui.table(columns=ccols, rows=[], row_key="key").props("dense flat virtual-scroll").classes("w-full h-64")
+            ct = ui.table(columns=ccols, rows=[], row_key="key").props("dense flat virtual-scroll") \
+                .classes("w-full h-64 config-table")
             cfg_rows: dict = {}
 
             def read_cfg():
@@ -212,6 +239,7 @@ def _console_page(console: Console, client) -> None:
                 ct.rows = rows
                 ct.update()
                 ckey.set_options({r["key"]: r["label"] for r in rows})
+                on_key()   # the chosen parameter's value as the board has it now
 
             def on_key():
                 r = cfg_rows.get(ckey.value)
@@ -227,9 +255,9 @@ def _console_page(console: Console, client) -> None:
                 v = console.stage_config(tab, csel.value, r["name"], r["index"], cval.value)
                 ui.notify(f"staged {r['label']} = {v:g} {r['unit']} (Apply config sends it)")
 
-            def refresh_joints():
+            def refresh_joints(joint_rows: list | None = None):
                 rows = []
-                for r in console.joint_rows():
+                for r in (console.joint_rows() if joint_rows is None else joint_rows):
                     rows.append({"joint": r["joint"], "board": r["board"], "mode": r["mode"], "q": _fmt(r["q_rad"]),
                                  "target": _fmt(r["target_rad"]), "current": _fmt(r["current_a"]),
                                  "torque": _fmt(None if r["torque_nm"] is None else r["torque_nm"] * 1e3, "{:+.2f}"),
@@ -254,8 +282,9 @@ def _console_page(console: Console, client) -> None:
                             ui.label(f"faults latched: {lat}; active: {', '.join(d.get('active', [])) or 'none'}") \
                                 .classes(f"faults-{role}")
                             bc = ui.button("Clear faults", on_click=guard(lambda role=role: (console.clear_faults(tab, role),
-                                                                                        refresh_boards()))).props("dense")
-                            bc.set_enabled(console.control.is_controller(tab))
+                                                                                        refresh_boards()))) \
+                                .props("dense").classes(f"clear-faults-{role}")
+                            bc.set_enabled(last["controller"])
                         with ui.expansion("link counters"):
                             ui.code(json.dumps({"board": d.get("stats"), "host": d["host_counters"]}, indent=1,
                                                default=str)).classes("text-xs")
@@ -271,7 +300,7 @@ def _console_page(console: Console, client) -> None:
                         osel = ui.select(list(console.syn.classes), label="object preset", with_input=True) \
                             .classes("w-48 object-preset")
                         follow = ui.checkbox("follow (apply as the sliders move)").classes("follow")
-                        ba = ui.button("Apply", on_click=guard(lambda: (console.apply_pose(tab, pose),
+                        ba = ui.button("Apply", on_click=guard(lambda: (console.apply_pose(tab, _amps(pose)),
                                                                         ui.notify("pose sent")))).classes("apply-pose")
                         controls += [ba, follow]
                     sliders_box = ui.column().classes("w-full")
@@ -293,8 +322,8 @@ def _console_page(console: Console, client) -> None:
                 pred.set_text(f"predicted grasp class: {name}")
                 probs.set_text("  ".join(f"{n} {p * 100:.1f} %" for n, p in top))
                 digest.set_text("target " + view.draw("target", pose.q_target(), "#1f77b4", True))
-                if apply_live and follow.value and console.control.is_controller(tab) and not console.busy():
-                    guard(console.apply_pose)(tab, pose)
+                if apply_live and follow.value and last["controller"] and not last["busy"]:
+                    guard(console.apply_pose)(tab, _amps(pose))
 
             def make_sliders():
                 sliders_box.clear()
@@ -351,10 +380,10 @@ def _console_page(console: Console, client) -> None:
             with ui.row().classes("items-end"):
                 s1 = ui.button("Start trial", on_click=guard(lambda: start(False))).classes("start-trial")
                 bobjs = ui.select(list(console.syn.classes), multiple=True, label="batch objects", value=[]) \
-                    .classes("w-64")
-                bc = ui.input("batch multipliers", value="0.4 0.6 0.8").classes("w-40")
-                breps = ui.number("repetitions", value=2, min=1, step=1, format="%d").classes("w-24")
-                bname = ui.input("batch name", value="console-batch").classes("w-40")
+                    .classes("w-64 batch-objects")
+                bc = ui.input("batch multipliers", value="0.4 0.6 0.8").classes("w-40 batch-multipliers")
+                breps = ui.number("repetitions", value=2, min=1, step=1, format="%d").classes("w-24 batch-repetitions")
+                bname = ui.input("batch name", value="console-batch").classes("w-40 batch-name")
                 s2 = ui.button("Start batch", on_click=guard(lambda: start(True))).classes("start-batch")
                 s3 = ui.button("Stop (safe)", color="red", on_click=guard(lambda: console.stop_trials(tab))) \
                     .classes("stop-trial")
@@ -376,11 +405,10 @@ def _console_page(console: Console, client) -> None:
                                          repetition=int(erep.value or 1), perturbation=epert.value, order=eorder.value,
                                          hold_s=ehold.value, cool_timeout_s=ecool.value, record=erec.value)
 
-            def refresh_job():
-                j = console.job
-                if j is None:
+            def refresh_job(st: dict):
+                d = st["job"]
+                if d is None:
                     return
-                d = j.as_dict()
                 cur = d["current"]
                 what = f"{cur[0]} {cur[1]} c={cur[2]} #{cur[3]}" if cur else ""
                 if d["state"] == "done":
@@ -390,7 +418,7 @@ def _console_page(console: Console, client) -> None:
                 else:
                     tphase.set_text(f"trial {d['trial']}/{d['trials']} {what}: {d['state']} {d['phase']} — "
                                     f"{d['time_left_s']:.0f} s left in this trial, batch {d['batch_left_s']:.0f} s "
-                                    f"· loop {console.loop.rate():.0f} Hz")
+                                    f"· loop {st['loop_hz']:.0f} Hz")
                     tbar.value = d["trial_progress"]
                 bbar.value = d["batch_progress"]
                 tres.set_text("  |  ".join(f"{r['status']}" + (f": {r.get('reason')}" if r.get("reason") else "") +
@@ -400,7 +428,7 @@ def _console_page(console: Console, client) -> None:
         with ui.tab_panel(t_sig):
             with ui.row().classes("items-end"):
                 pause = ui.switch("pause").classes("signals-pause")
-                win = ui.select([2, 5, 10, 30, 60], value=10, label="window s").classes("w-24")
+                win = ui.select([2, 5, 10, 30, 60], value=10, label="window s").classes("w-24 signals-window")
                 ishow = ui.radio(["current", "torque"], value="current").props("inline")
                 fr = ui.label("").classes("chart-rate text-xs")
             names_q = [j.name for j in model.joints]
@@ -408,13 +436,28 @@ def _console_page(console: Console, client) -> None:
             ch_q = _chart("joint positions", names_q, "rad", 10, "chart-q")
             ch_i = _chart("motor currents / torques", names_dc, "A", 10, "chart-i")
             ch_a = _chart("accelerometer magnitudes", ["wrist", "object"], "m/s²", 10, "chart-a")
-            frames = {"n": 0, "t0": time.monotonic(), "rate": 0.0}
+            frames = {"n": 0, "t0": time.monotonic(), "rate": 0.0, "total": 0, "points": 0, "span": 0.0,
+                      "telemetry": 0}
+
+            def show_rate(now: float):
+                if now - frames["t0"] < 1.0:
+                    return
+                frames["rate"] = frames["n"] / (now - frames["t0"])
+                frames["n"], frames["t0"] = 0, now
+                fr.set_text(("paused · " if pause.value else f"{frames['rate']:.0f} chart updates/s · ") +
+                            f"{frames['total']} updates · {frames['points']} points over {frames['span']:.1f} s "
+                            f"of a {float(win.value):g} s window · telemetry frames {frames['telemetry']}")
 
             def push_charts():
-                if pause.value or _name(tabs.value) != "Signals":
+                if _name(tabs.value) != "Signals":
+                    return
+                now = time.monotonic()
+                if pause.value:
+                    show_rate(now)
                     return
                 w = float(win.value)
-                s = console.signals.series(w, max_points=150)
+                rows = console.signal_rows(w, 150)   # one call to the hand process per update
+                s = series_of(model, rows)
                 for ch, data in ((ch_q, s["position"]), (ch_i, s[ishow.value]), (ch_a, s["accel"])):
                     ch.options["xAxis"]["min"] = -w
                     for ser in ch.options["series"]:
@@ -422,13 +465,20 @@ def _console_page(console: Console, client) -> None:
                 ch_i.options["yAxis"]["name"] = "A" if ishow.value == "current" else "N·m"
                 for ch in (ch_q, ch_i, ch_a):
                     ch.update()
+                first = next((v for v in s["position"].values() if v), [])
                 frames["n"] += 1
-                now = time.monotonic()
-                if now - frames["t0"] >= 1.0:
-                    frames["rate"] = frames["n"] / (now - frames["t0"])
-                    frames["n"], frames["t0"] = 0, now
-                    fr.set_text(f"{frames['rate']:.0f} chart updates/s · telemetry frames {console.signals.frames}")
-            ui.timer(1.0 / CHART_HZ, push_charts)
+                frames["total"] += 1
+                frames["points"] = len(first)
+                frames["span"] = -first[0][0] if first else 0.0
+                frames["telemetry"] = rows["frames"]
+                show_rate(now)
+
+            def charts_tick():
+                try:
+                    push_charts()
+                except HandProcessError as e:
+                    fr.set_text(str(e))
+            ui.timer(1.0 / CHART_HZ, charts_tick)
 
         # ------------------------------------------------------------ replay
         with ui.tab_panel(t_rep):
@@ -436,11 +486,13 @@ def _console_page(console: Console, client) -> None:
             with ui.row().classes("items-end"):
                 rsel = ui.select({}, label="recording").classes("w-96 replay-select")
                 ui.button("List", on_click=guard(lambda: rsel.set_options({str(p): f"{p.parent.name}/{p.name}"
-                                                                          for p in console.recordings()})))
+                                                                          for p in recordings(console.runs_dir)}))) \
+                    .classes("replay-list")
                 ui.button("Open", on_click=guard(lambda: open_replay())).classes("replay-open")
             rinfo = ui.label("").classes("replay-info text-sm")
             rslider = ui.slider(min=0, max=1, step=0.01, value=0).classes("w-full replay-cursor")
             rcur = ui.label("").classes("replay-cursor-text text-sm")
+            rdig = ui.label("").classes("replay-digest text-xs")
             with ui.row().classes("w-full no-wrap"):
                 rscene = ui.scene(width=420, height=340, grid=(10, 10)).classes("replay-scene")
                 rscene.move_camera(x=-2.0, y=-4.0, z=5.0, look_at_x=2.2, look_at_y=0, look_at_z=1.5)
@@ -479,27 +531,36 @@ def _console_page(console: Console, client) -> None:
                 t = r.clamp(rslider.value)
                 w, o = r.accel_at(t)
                 rcur.set_text(f"t {t:.2f} s · {r.phase_at(t)} · wrist {w:.2f} m/s² · object {o:.2f} m/s²")
-                rview.draw("measured", r.q_at(t), "#ff7f0e", True)
+                rdig.set_text("recorded " + rview.draw("measured", r.q_at(t), "#ff7f0e", True))
                 rchart.options["series"][0]["markLine"] = {"symbol": "none", "data": [{"xAxis": t}],
                                                            "lineStyle": {"color": "#000"}}
                 rchart.update()
             rslider.on_value_change(scrub)
 
     def slow():
-        refresh_status()
-        if _name(tabs.value) == "Diagnosis":
-            refresh_joints()
-        refresh_job()
-        hand = console.hand
-        if hand is not None and _name(tabs.value) == "Eigengrasps":
-            m = hand.measured()
-            mdigest.set_text("measured " + view.draw("measured", m["q"], "#ff7f0e", False))
+        shown = _name(tabs.value)
+        try:
+            st = console.status(tab, joints=shown == "Diagnosis", measured=shown == "Eigengrasps")
+        except HandProcessError as e:
+            boards_lbl.set_text(str(e))
+            return
+        refresh_status(st)
+        if "joints" in st:
+            refresh_joints(st["joints"])
+        refresh_job(st)
+        if st.get("measured_q") is not None:
+            mdigest.set_text("measured " + view.draw("measured", [float("nan") if v is None else v
+                                                                  for v in st["measured_q"]], "#ff7f0e", False))
     ui.timer(0.25, slow)
     refresh_status()
 
 
-def serve(console: Console, listen) -> None:
-    """Runs the page until Ctrl-C (uvicorn in this thread; the hand's threads go on beside it)."""
+def _amps(pose: EigengraspPose) -> list[float]:
+    return [float(a) for a in pose.amplitudes]
+
+
+def serve(console, listen) -> None:
+    """Runs the page until Ctrl-C (uvicorn in this thread; the hand runs in its own process)."""
     build(console)
     ui.run(host=listen.host, port=listen.port, reload=False, show=False, title="synhand console",
            show_welcome_message=False, uvicorn_logging_level="warning", reconnect_timeout=3.0)

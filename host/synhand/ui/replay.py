@@ -10,6 +10,16 @@ import numpy as np
 from synhand.ui.signals import decimate
 
 
+def recordings(runs_dir: str | Path, limit: int = 200) -> list[Path]:
+    """Trial folders under a runs folder (a trial's, a batch's trials), newest first."""
+    runs = Path(runs_dir)
+    if not runs.is_dir():
+        return []
+    found = [m.parent for m in runs.glob("*/meta.json")] + [m.parent for m in runs.glob("*/*/meta.json")]
+    found = [f for f in found if (f / "accel.csv").exists()]
+    return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)[:limit]
+
+
 class Replay:
     def __init__(self, folder: str | Path, model):
         from synhand.analysis.recording import load_recording
