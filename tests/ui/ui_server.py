@@ -1,5 +1,7 @@
 """ui_server.py — the console under test: `synhand ui` in a process of its own on the simulated
-boards (a module of its own, not conftest: tests/cli has a conftest of the same name)."""
+boards (a module of its own, not conftest: tests/cli has a conftest of the same name). The
+simulated boards run in the console's hand process; `Server.sim` injects their faults and
+unplugs them from here (synhand.sim.control, through SYNHAND_SIM_CONTROL)."""
 from __future__ import annotations
 
 import json
@@ -11,6 +13,8 @@ import sys
 import time
 import urllib.request
 from pathlib import Path
+
+from synhand.sim.control import ENV as SIM_CONTROL_ENV, SimControl
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("SYNHAND_CHROMIUM", "/usr/bin/chromium")
@@ -29,7 +33,8 @@ class Server:
         self.runs = tmp / "runs"
         # without pytest's variables: NiceGUI takes a process under pytest for its own test mode
         env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST")}
-        env.update(PYTHONUNBUFFERED="1", SYNHAND_RUNS=str(self.runs))
+        self.sim = SimControl(tmp / "sim.sock")
+        env.update(PYTHONUNBUFFERED="1", SYNHAND_RUNS=str(self.runs), **{SIM_CONTROL_ENV: self.sim.path})
         exe = Path(sys.executable).with_name("synhand")
         cmd = [str(exe) if exe.exists() else sys.executable, *([] if exe.exists() else ["-m", "synhand.cli.main"]),
                "ui", "--listen", listen, "--model", str(tmp / "model" / "synergy"), "--runs", str(self.runs), *extra]
@@ -76,6 +81,9 @@ class Server:
                 pass
             time.sleep(0.1)
         raise AssertionError(f"timed out waiting for {what}; last state: {json.dumps(last)[:1500]}\n{self.stderr()[-3000:]}")
+
+    def board(self, role: str) -> dict:
+        return next(b for b in self.state()["boards"] if b["role"] == role)
 
     def stop(self):
         self.proc.terminate()
