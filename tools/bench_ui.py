@@ -1,12 +1,14 @@
 """bench_ui.py — `tools/bench ui [--json]`: the console is never in the control path.
 
-Starts `synhand ui` on the simulated boards, starts a trial in headless chromium (no
-perturbation, a long hold: the host control loop runs at 200 Hz asked), and reads the loop
-rate the console measures (/api/state loop_hz) with the page open on the live signals, then
-with the browser gone; the chart frame rate is the chart updates per second the page counts while
-its Signals tab shows; the slider-to-board latency is from a click on
-a slider, in follow mode, to the console having the boards' acknowledgement of the new targets
-(polled at 5 ms, so an upper bound). Prints numbers; never fails on them.
+Starts `synhand ui` on the simulated boards (the hand, the trial and the simulated boards in
+the console's hand process, the web server in its own), starts a trial in headless chromium
+(no perturbation, a long hold: the host control loop runs at 200 Hz asked), and reads the loop
+rate the console measures (/api/state loop_hz, counted in the hand process) with the page open
+on the live signals, then with the browser gone, and the rate the trial recorded; the chart
+frame rate is the chart updates per second the page counts while its Signals tab shows; the
+slider-to-board latency is from a click on a slider, in follow mode, to the console having the
+boards' acknowledgement of the new targets (polled at 5 ms, so an upper bound). Prints numbers;
+never fails on them.
 """
 from __future__ import annotations
 
@@ -70,7 +72,7 @@ def main() -> int:
             time.sleep(0.5)
         return statistics.median(xs[1:] or xs)
 
-    out = {}
+    out = {"load_1min_at_start": round(os.getloadavg()[0], 1)}
     try:
         wait(lambda s: all(b["connected"] for b in s["boards"]))
         with sync_playwright() as p:
@@ -98,7 +100,12 @@ def main() -> int:
             ctx.close()
             out["loop_hz_no_browser"] = loop_rate(args.seconds)
             s = wait(lambda s: s["job"]["state"] == "done", timeout=120)
-            out["trial_control_rate_hz"] = s["job"]["results"][0]["control_rate_hz"]
+            res = s["job"]["results"][0] if s["job"]["results"] else {}
+            out["trial_control_rate_hz"] = res.get("control_rate_hz", 0.0)
+            out["trial_status"] = res.get("status", s["job"]["error"] or "?") + (
+                f" ({res['reason']})" if res.get("reason") else "")
+            out["processes"] = "hand and web server apart" if s.get("hand_pid") and s.get("hand_pid") != s.get(
+                "web_pid") else "one process"
             out["asked_hz"] = 200.0
             ctx = b.new_context(viewport={"width": 1400, "height": 1000})
             pg = ctx.new_page()
@@ -113,10 +120,13 @@ def main() -> int:
                 pg.mouse.click(box["x"] + box["width"] * x, box["y"] + box["height"] / 2)
                 while state()["last_applied"]["seq"] == seq and time.perf_counter() - t < 10:
                     time.sleep(0.005)
+                if state()["last_applied"]["seq"] == seq:
+                    out["slider_error"] = pg.locator(".ui-error").inner_text() or "no pose applied within 10 s"
+                    continue
                 lat.append((time.perf_counter() - t) * 1e3)
                 time.sleep(0.3)
-            out["slider_to_board_ms_median"] = round(statistics.median(lat), 1)
-            out["slider_to_board_ms_max"] = round(max(lat), 1)
+            out["slider_to_board_ms_median"] = round(statistics.median(lat), 1) if lat else None
+            out["slider_to_board_ms_max"] = round(max(lat), 1) if lat else None
             b.close()
     finally:
         proc.terminate()
@@ -127,11 +137,14 @@ def main() -> int:
     else:
         print(f"host control loop (asked 200 Hz), trial hold: {out['loop_hz_browser_signals']:.0f} Hz with the page "
               f"open on the live signals, {out['loop_hz_no_browser']:.0f} Hz with no browser "
-              f"(trial's recorded rate {out['trial_control_rate_hz']} Hz)")
+              f"(trial's recorded rate {out['trial_control_rate_hz']} Hz, {out['trial_status']}; {out['processes']})")
         print(f"chart updates received by the page: {out['chart_updates_per_s']} /s")
         print(f"slider to board (follow mode, click to acknowledged targets): median "
               f"{out['slider_to_board_ms_median']} ms, max {out['slider_to_board_ms_max']} ms")
-        print(f"load average {out['load_1min']} on {os.cpu_count()} cores")
+        if out.get("slider_error"):
+            print(f"slider: {out['slider_error']}")
+        print(f"load average {out['load_1min_at_start']} at the start, {out['load_1min']} at the end, "
+              f"on {os.cpu_count()} cores")
     return 0
 
 
