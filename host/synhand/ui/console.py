@@ -377,23 +377,39 @@ class Console:
             b.save_config()
 
     # ------------------------------------------------------------------ eigengrasps
-    def apply_pose(self, tab, amplitudes=None) -> None:
-        """Sends a tab's eigengrasp pose (its amplitudes a1..an, checked; position mode, every
-        joint) to the boards; without amplitudes, the console's own pose."""
+    def apply_pose(self, tab, amplitudes=None, q=None) -> None:
+        """Sends a tab's eigengrasp pose (position mode, every joint) to the boards: its amplitudes
+        a1..an (checked) and the joint targets the tab computed from them (the page has them for its
+        skeleton: computing them again here would take the control loop's interpreter for about a
+        period), checked against the joints' ranges before anything is sent; without q, they are
+        computed here; without amplitudes, the console's own pose."""
+        import numpy as np
+
+        from synhand.ui.pose import check_amplitudes
+
         hand = self._may_move(tab)
         if amplitudes is None:
             pose = self.pose
         elif isinstance(amplitudes, EigengraspPose):
             pose = amplitudes
         else:
-            pose = EigengraspPose(self.syn, self.model)
-            pose.set_all(list(amplitudes))
-        q = pose.q_target()
+            pose = None
+            check_amplitudes(list(amplitudes), self.syn.n_features)
+        if q is not None:
+            q = np.asarray([float(v) for v in q], dtype=float)
+            if q.shape != (self.model.n_joints,) or not np.all(np.isfinite(q)):
+                raise RangeError(f"a pose has {self.model.n_joints} finite joint targets")
+        else:
+            if pose is None:
+                pose = EigengraspPose(self.syn, self.model)
+                pose.set_all(list(amplitudes))
+            q = pose.q_target()
+        amplitudes = pose.amplitudes if pose is not None else amplitudes
         hand.check_positions(q)
         hand.set_modes("position")
         hand.set_positions(q)
         self._record_targets(dict(zip(self.model.joint_names, map(float, q))),
-                             amplitudes=[round(float(a), 4) for a in pose.amplitudes])
+                             amplitudes=[round(float(a), 4) for a in amplitudes])
 
     def _record_targets(self, q_by_joint: dict, amplitudes=None) -> None:
         merged = dict(self.last_applied.get("q_by_joint") or {})

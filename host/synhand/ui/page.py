@@ -300,7 +300,7 @@ def _console_page(console, client) -> None:
                         osel = ui.select(list(console.syn.classes), label="object preset", with_input=True) \
                             .classes("w-48 object-preset")
                         follow = ui.checkbox("follow (apply as the sliders move)").classes("follow")
-                        ba = ui.button("Apply", on_click=guard(lambda: (console.apply_pose(tab, _amps(pose)),
+                        ba = ui.button("Apply", on_click=guard(lambda: (console.apply_pose(tab, *_pose(pose)),
                                                                         ui.notify("pose sent")))).classes("apply-pose")
                         controls += [ba, follow]
                     sliders_box = ui.column().classes("w-full")
@@ -323,7 +323,7 @@ def _console_page(console, client) -> None:
                 probs.set_text("  ".join(f"{n} {p * 100:.1f} %" for n, p in top))
                 digest.set_text("target " + view.draw("target", pose.q_target(), "#1f77b4", True))
                 if apply_live and follow.value and last["controller"] and not last["busy"]:
-                    guard(console.apply_pose)(tab, _amps(pose))
+                    guard(console.apply_pose)(tab, *_pose(pose))
 
             def make_sliders():
                 sliders_box.clear()
@@ -555,8 +555,9 @@ def _console_page(console, client) -> None:
     refresh_status()
 
 
-def _amps(pose: EigengraspPose) -> list[float]:
-    return [float(a) for a in pose.amplitudes]
+def _pose(pose: EigengraspPose) -> tuple[list[float], list[float]]:
+    """A tab's pose as the console takes it: the amplitudes and the joint targets computed here."""
+    return [float(a) for a in pose.amplitudes], [float(v) for v in pose.q_target()]
 
 
 def serve(console, listen) -> None:
