@@ -464,12 +464,16 @@ class TrialRunner:
             step()
             n += 1
             progress(min(1.0, (now - t0) / max_s) if max_s else 1.0)
+            # On a fixed grid, as the board's scheduler: a step that starts late (the machine busy)
+            # is followed at once by the next, so the rate holds; a whole period missed is
+            # skipped, never run in a burst. (Re-phasing on every late step lost the lateness for
+            # good: 10 ms of delay a second took the rate from 200 to 198 Hz.)
             next_t += period
-            delay = next_t - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            else:
-                next_t = time.monotonic()
+            now = time.monotonic()
+            if next_t > now:
+                time.sleep(next_t - now)
+            elif now - next_t >= period:
+                next_t += (now - next_t) // period * period
         elapsed = time.monotonic() - t0
         return n / elapsed if elapsed > 0 else 0.0
 
