@@ -9,6 +9,11 @@ frame rate is the chart updates per second the page counts while its Signals tab
 slider-to-board latency is from a click on a slider, in follow mode, to the console having the
 boards' acknowledgement of the new targets (polled at 5 ms, so an upper bound). Prints numbers;
 never fails on them.
+
+`--browser-cpu N` runs chromium on CPU N only and the console on the others, as on a lab PC
+with cores to spare or with the browser on another computer: on a 2-core machine the browser,
+drawing three charts 20 times a second in software, otherwise takes most of a core from the
+control loop.
 """
 from __future__ import annotations
 
@@ -36,15 +41,26 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--browser-cpu", type=int, default=None,
+                    help="run chromium on this CPU only and the console on the others")
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
     tmp = Path(tempfile.mkdtemp(prefix="bench-ui-"))
     exe = Path(sys.executable).with_name("synhand")
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST")}
+    browser, console_cpus = "/usr/bin/chromium", None
+    if args.browser_cpu is not None:
+        console_cpus = set(os.sched_getaffinity(0)) - {args.browser_cpu}
+        if not console_cpus or args.browser_cpu not in os.sched_getaffinity(0):
+            raise SystemExit(f"bench ui: --browser-cpu {args.browser_cpu} leaves the console no CPU of this machine's")
+        browser = str(tmp / "chromium-pinned")
+        Path(browser).write_text(f'#!/bin/sh\nexec taskset -c {args.browser_cpu} /usr/bin/chromium "$@"\n')
+        os.chmod(browser, 0o755)
     proc = subprocess.Popen([str(exe), "ui", "--listen", str(_port()), "--model", str(tmp / "synergy"),
                              "--runs", str(tmp / "runs")], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                            text=True, env=env)
+                            text=True, env=env,
+                            preexec_fn=(lambda: os.sched_setaffinity(0, console_cpus)) if console_cpus else None)
     url = re.search(r"(http://\S+)", proc.stdout.readline()).group(1)
 
     def state():
@@ -72,11 +88,12 @@ def main() -> int:
             time.sleep(0.5)
         return statistics.median(xs[1:] or xs)
 
-    out = {"load_1min_at_start": round(os.getloadavg()[0], 1)}
+    out = {"load_1min_at_start": round(os.getloadavg()[0], 1),
+           "browser_cpu": args.browser_cpu if args.browser_cpu is not None else "shared"}
     try:
         wait(lambda s: all(b["connected"] for b in s["boards"]))
         with sync_playwright() as p:
-            b = p.chromium.launch(executable_path="/usr/bin/chromium", args=["--no-sandbox"])
+            b = p.chromium.launch(executable_path=browser, args=["--no-sandbox"])
             ctx = b.new_context(viewport={"width": 1400, "height": 1000})
             pg = ctx.new_page()
             pg.set_default_timeout(60_000)
@@ -144,7 +161,7 @@ def main() -> int:
         if out.get("slider_error"):
             print(f"slider: {out['slider_error']}")
         print(f"load average {out['load_1min_at_start']} at the start, {out['load_1min']} at the end, "
-              f"on {os.cpu_count()} cores")
+              f"on {os.cpu_count()} cores; browser on CPU {out['browser_cpu']}")
     return 0
 
 
