@@ -42,6 +42,36 @@ def decimate(xs: list, n: int) -> list:
     return out
 
 
+class Thinning:
+    """What the charts keep of the boards' stream: one telemetry frame in `every` per board
+    (position, current, torque) and each accelerometer frame's last sample, stamped on arrival,
+    as ("telemetry", role, t, position, current, torque) or ("accel", t, six samples); link
+    notices (dicts) and other frames give None. `frames` counts the telemetry frames seen."""
+
+    def __init__(self, every: int):
+        self.every = every
+        self.frames = 0
+        self._count: dict[str, int] = {}
+
+    def take(self, role: str, frame):
+        if isinstance(frame, dict):
+            return None
+        name = frame.name
+        if name == "telemetry":
+            self.frames += 1
+            c = self._count.get(role, 0) + 1
+            self._count[role] = c
+            if c % self.every == 0:
+                f = frame.fields
+                return ("telemetry", role, time.monotonic(), f["position"], f["current"], f["torque"])
+        elif name == "accel_bulk":
+            f = frame.fields
+            k = f["count"] - 1
+            if k >= 0:
+                return ("accel", time.monotonic(), f["samples"][k * 6:(k + 1) * 6])
+        return None
+
+
 class SignalBuffer:
     """Decimated telemetry and accelerometer magnitudes of the last `keep_s` seconds."""
 
@@ -52,27 +82,16 @@ class SignalBuffer:
         self.telemetry: dict[str, deque] = {}
         self.accel: deque = deque(maxlen=n)
         self._n = n
-        self._count: dict[str, int] = {}
+        self._thin = Thinning(self.every)
         self.frames = 0
         self.paused = False
 
     def on_frame(self, role: str, frame) -> None:
         """Hand.subscribe callback (board reader thread): O(1)."""
-        if isinstance(frame, dict):
-            return
-        name = frame.name
-        if name == "telemetry":
-            self.frames += 1
-            c = self._count.get(role, 0) + 1
-            self._count[role] = c
-            if c % self.every == 0:
-                f = frame.fields
-                self._telemetry(role).append((time.monotonic(), f["position"], f["current"], f["torque"]))
-        elif name == "accel_bulk":
-            f = frame.fields
-            k = f["count"] - 1
-            if k >= 0:
-                self.accel.append((time.monotonic(), f["samples"][k * 6:(k + 1) * 6]))
+        item = self._thin.take(role, frame)
+        self.frames = self._thin.frames
+        if item is not None:
+            self.add((item,), self.frames)
 
     def _telemetry(self, role: str) -> deque:
         d = self.telemetry.get(role)
@@ -143,7 +162,7 @@ class SignalTap:
         self.every = max(1, int(round(telemetry_hz / rate_hz)))
         self.period_s = period_s
         self.frames = 0
-        self._count: dict[str, int] = {}
+        self._thin = Thinning(self.every)
         self._q: deque = deque(maxlen=keep)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._send_loop, name="signal-tap", daemon=True)
@@ -153,21 +172,10 @@ class SignalTap:
         return self
 
     def on_frame(self, role: str, frame) -> None:
-        if isinstance(frame, dict):
-            return
-        name = frame.name
-        if name == "telemetry":
-            self.frames += 1
-            c = self._count.get(role, 0) + 1
-            self._count[role] = c
-            if c % self.every == 0:
-                f = frame.fields
-                self._q.append(("telemetry", role, time.monotonic(), f["position"], f["current"], f["torque"]))
-        elif name == "accel_bulk":
-            f = frame.fields
-            k = f["count"] - 1
-            if k >= 0:
-                self._q.append(("accel", time.monotonic(), f["samples"][k * 6:(k + 1) * 6]))
+        item = self._thin.take(role, frame)
+        self.frames = self._thin.frames
+        if item is not None:
+            self._q.append(item)
 
     def _send_loop(self) -> None:
         q = self._q
