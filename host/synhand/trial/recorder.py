@@ -21,7 +21,8 @@ meta.json whose status is still `running`: the reader (synhand.analysis.recordin
 recording from a dead one by those fields and reads the dead one as `interrupted`.
 Full disk: a reserve file holds the space the final meta.json needs; a write error stops the
 recorder, keeps what was written and is reported through `error`, and close() releases the
-reserve to write the final status and reason.
+reserve to write the final status and reason. What the CSVs' buffers still held is dropped, and
+each CSV is cut back to its last whole row, so every file reads back (tests/cli/test_recorder_full_disk.py).
 """
 from __future__ import annotations
 
@@ -263,6 +264,8 @@ class Recorder:
         if self.error is not None:
             return
         with self._lock:
+            if self.error is not None:  # set by another thread while this one waited for the lock
+                return
             try:
                 self._writers[stream].writerow(row)
                 self.counts[stream] += 1
@@ -342,12 +345,42 @@ class Recorder:
         except OSError as e:
             self.error = self.error or e
         with self._lock:
-            for f in self._files.values():
-                try:
-                    f.close()
-                except OSError as e:
-                    self.error = self.error or e
+            if self.error is None:
+                for f in self._files.values():
+                    try:
+                        f.close()
+                    except OSError as e:
+                        self.error = self.error or e
+            if self.error is not None:
+                self._keep_whole_rows()
         return self.meta["status"], self.meta["reason"]
+
+    def _keep_whole_rows(self) -> None:
+        """After a write error: what is on disk stays, and nothing more is written. The buffers
+        are dropped, not flushed into the space the reserve left (a buffer may have lost a chunk
+        to the failed write, and what followed it would be spliced onto a torn row), and each
+        CSV is cut back to its last whole row (a short write ends mid-row)."""
+        for name, f in self._files.items():
+            path = self.folder / f"{name}.csv"
+            try:
+                # The file's descriptor now writes to /dev/null: its close() flushes there and
+                # closes it (closing the descriptor itself could close another thread's file that
+                # took its number in the meantime).
+                null = os.open(os.devnull, os.O_WRONLY)
+                try:
+                    os.dup2(null, f.fileno())
+                finally:
+                    os.close(null)
+            except (OSError, ValueError):
+                pass
+            try:
+                f.close()
+            except (OSError, ValueError):
+                pass
+            try:
+                os.truncate(path, path.read_bytes().rfind(b"\n") + 1)
+            except OSError:
+                pass
 
 
 def _now() -> str:
