@@ -10,7 +10,7 @@ from synhand.cli.help import parser
 from synhand.paths import default_runs_dir
 
 
-WEB_NICE = 10   # the web server's niceness above the hand process's
+WEB_NICE = 0    # the web server's niceness (0: the default priority; see cmd_ui)
 
 
 def _lower_priority(by: int) -> None:
@@ -67,9 +67,11 @@ def cmd_ui(args) -> int:
     # The hand (boards, trials, the simulated boards) in a process of its own, this one serves the
     # page: they share no interpreter, so the page never holds up the control loop.
     console = RemoteConsole(args.port, sim_seed=args.sim_seed, synergy=syn, runs_dir=args.runs, gate=gate).start()
-    # On a busy machine the web server yields the CPU to the hand process (started before this,
-    # it keeps its priority): the page may update less often, the loop keeps its rate.
-    _lower_priority(WEB_NICE)
+    # The web server keeps the default priority: the hand process asks for a higher one (nice
+    # -10) where the system grants it. Lowered below the browser's on the same machine, the web
+    # server went without the CPU for long enough that its pages lost their connection.
+    if WEB_NICE:
+        _lower_priority(WEB_NICE)
     print(f"synhand ui: {listen.url}", flush=True)
     if gate.required:
         print(f"synhand ui: token {gate.token} (the page asks for it; {listen.url}?token={gate.token})", flush=True)

@@ -560,8 +560,15 @@ def _pose(pose: EigengraspPose) -> tuple[list[float], list[float]]:
     return [float(a) for a in pose.amplitudes], [float(v) for v in pose.q_target()]
 
 
+# How long a tab's connection may be lost before its page is dropped (then it reloads when the
+# connection comes back, on its first tab, and a controlling tab hands over control). The web
+# server yields the CPU to the hand process and a browser on the same machine may take what is
+# left for seconds: a page that reloaded then would lose its place.
+RECONNECT_TIMEOUT_S = 10.0
+
+
 def serve(console, listen) -> None:
     """Runs the page until Ctrl-C (uvicorn in this thread; the hand runs in its own process)."""
     build(console)
     ui.run(host=listen.host, port=listen.port, reload=False, show=False, title="synhand console",
-           show_welcome_message=False, uvicorn_logging_level="warning", reconnect_timeout=3.0)
+           show_welcome_message=False, uvicorn_logging_level="warning", reconnect_timeout=RECONNECT_TIMEOUT_S)
