@@ -2,22 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from synhand.cli.common import EXIT_OK, EXIT_USAGE, CliError, add_port_args
 from synhand.cli.help import parser
 from synhand.paths import default_runs_dir
-
-
-WEB_NICE = 0    # the web server's niceness (0: the default priority; see cmd_ui)
-
-
-def _lower_priority(by: int) -> None:
-    try:
-        os.nice(by)   # this thread (uvicorn's) and the threads it starts from now on
-    except (OSError, AttributeError):
-        pass
 
 
 def _listen(text: str):
@@ -70,8 +59,6 @@ def cmd_ui(args) -> int:
     # The web server keeps the default priority: the hand process asks for a higher one (nice
     # -10) where the system grants it. Lowered below the browser's on the same machine, the web
     # server went without the CPU for long enough that its pages lost their connection.
-    if WEB_NICE:
-        _lower_priority(WEB_NICE)
     print(f"synhand ui: {listen.url}", flush=True)
     if gate.required:
         print(f"synhand ui: token {gate.token} (the page asks for it; {listen.url}?token={gate.token})", flush=True)

@@ -143,7 +143,6 @@ class Console:
             from synhand.ui.signals import SignalTap
 
             self._tap = SignalTap(signals_to, telemetry_hz=telemetry_hz)
-        self._tap_unsub = None
         self.last_applied: dict = {"seq": 0, "t": None, "amplitudes": None, "q": None}
         self._monitor = threading.Thread(target=self._watch, name="console-monitor", daemon=True)
 
@@ -173,9 +172,9 @@ class Console:
                 self.open_error = f"{type(e).__name__}: {e}"
                 return False
             self.hand, self.open_error = hand, ""
-            self._unsub = hand.subscribe(self.signals.on_frame)
-            if self._tap is not None:
-                self._tap_unsub = hand.subscribe(self._tap.on_frame)
+            # The charts' thinning once per frame on the boards' reader threads: into the stream
+            # to the web server's buffer under `synhand ui`, else into this process's own buffer.
+            self._unsub = hand.subscribe(self._tap.on_frame if self._tap is not None else self.signals.on_frame)
             self._accel(True)
             return True
 
@@ -204,8 +203,6 @@ class Console:
             if self.hand is not None:
                 if self._unsub:
                     self._unsub()
-                if self._tap_unsub:
-                    self._tap_unsub()
                 self._accel(False)
                 self.hand.close()
                 self.hand = None
@@ -287,7 +284,7 @@ class Console:
                 "staged": {n: [e.kind, e.value] for n, e in self.joints.edits.items()},
                 "loop_hz": round(self.loop.rate(), 1), "busy": self.busy(),
                 "job": self.job.as_dict() if self.job else None,
-                "telemetry_frames": self.signals.frames, "hand_pid": os.getpid()}
+                "telemetry_frames": self._frames(), "hand_pid": os.getpid()}
 
     def status(self, tab: str | None = None, joints: bool = False, measured: bool = False) -> dict:
         """What a tab's slow timer shows, in one call: control, boards, the trial job, the loop
@@ -295,7 +292,7 @@ class Console:
         hand = self.hand
         out = {"controller": self.control.is_controller(tab), "control": self.control.describe(tab),
                "boards": self.boards(), "busy": self.busy(), "loop_hz": round(self.loop.rate(), 1),
-               "job": self.job.as_dict() if self.job else None, "frames": self.signals.frames}
+               "job": self.job.as_dict() if self.job else None, "frames": self._frames()}
         if joints:
             out["joints"] = self.joint_rows()
         if measured and hand is not None:
@@ -304,6 +301,10 @@ class Console:
 
     def job_state(self) -> dict | None:
         return self.job.as_dict() if self.job else None
+
+    def _frames(self) -> int:
+        """Telemetry frames the hand has had."""
+        return self._tap.frames if self._tap is not None else self.signals.frames
 
     def signal_rows(self, window_s: float = 10.0, max_points: int = 150) -> dict:
         """The chart timer's one call: the window's decimated telemetry, unconverted

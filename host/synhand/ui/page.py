@@ -456,7 +456,7 @@ def _console_page(console, client) -> None:
                     show_rate(now)
                     return
                 w = float(win.value)
-                rows = console.signal_rows(w, 150)   # one call to the hand process per update
+                rows = console.signal_rows(w, 150)   # the web server's own buffer (streamed to it): no call
                 s = series_of(model, rows)
                 for ch, data in ((ch_q, s["position"]), (ch_i, s[ishow.value]), (ch_a, s["accel"])):
                     ch.options["xAxis"]["min"] = -w
