@@ -21,8 +21,10 @@ const Pair kPairs[MarkerStats::kSpans] = {
   {0x12, 0x13, true},   // USART0 UDRE ISR
   {0x20, 0x21, true},   // encoder pin-change ISR
   {0x30, 0x31, true},   // ADC ISR
+  {0x00, 0x00, false},  // telemetry frame: derived (kFrameDone)
 };
 const uint8_t kWatchdog = 0x40;
+const uint8_t kFrameDone = 0x07;  // HAL_TRACE_STREAM_FRAME_DONE
 
 }  // namespace
 
@@ -44,13 +46,15 @@ void SpanStats::add_period(uint64_t p) {
 }
 
 const char* MarkerStats::span_name(int s) {
-  static const char* const kNames[kSpans] = {"poll", "tick", "telemetry", "uart_rx", "uart_tx", "encoder", "adc"};
+  static const char* const kNames[kSpans] = {"poll", "tick", "telemetry", "uart_rx", "uart_tx", "encoder", "adc",
+                                             "telemetry_frame"};
   return (s >= 0 && s < kSpans) ? kNames[s] : "?";
 }
 
 MarkerStats::MarkerStats() { reset(0); }
 
 bool MarkerStats::in_isr() const {
+  if (exact_isr_) return in_vector_;
   for (int s = 0; s < kSpans; ++s)
     if (kPairs[s].isr && open_[s].open) return true;
   return false;
@@ -71,6 +75,7 @@ void MarkerStats::reset(uint64_t now_cycle) {
   marks_ = watchdog_ = unknown_ = 0;
   since_ = now_cycle;
   idle_polls_ = SpanStats();
+  frame_incl_ = frame_excl_ = frame_pieces_ = 0;
   // A span open now began before the statistics: it is not counted when it ends.
   for (int s = 0; s < kSpans; ++s) open_[s].open = false;
 }
@@ -80,6 +85,18 @@ void MarkerStats::on_mcu_reset() {
     open_[s].open = false;
     open_[s].have_last = false;
   }
+  in_vector_ = false;
+}
+
+void MarkerStats::interrupt(bool running, uint64_t cycle) {
+  exact_isr_ = true;
+  if (running && !in_vector_) {
+    in_vector_ = true;
+    vector_begin_ = cycle;
+  } else if (!running && in_vector_) {
+    in_vector_ = false;
+    isr_cycles_ += cycle - vector_begin_;
+  }
 }
 
 void MarkerStats::mark(uint8_t code, uint64_t cycle) {
@@ -88,7 +105,13 @@ void MarkerStats::mark(uint8_t code, uint64_t cycle) {
     ++watchdog_;
     return;
   }
+  if (code == kFrameDone) {
+    if (frame_pieces_) spans_[TELEMETRY_FRAME].add(frame_incl_, frame_excl_);
+    frame_incl_ = frame_excl_ = frame_pieces_ = 0;
+    return;
+  }
   for (int s = 0; s < kSpans; ++s) {
+    if (s == TELEMETRY_FRAME) continue;
     Open& o = open_[s];
     if (code == kPairs[s].begin) {
       if (s == POLL) poll_busy_ = false;
@@ -107,8 +130,13 @@ void MarkerStats::mark(uint8_t code, uint64_t cycle) {
       const uint64_t incl = cycle - o.begin;
       const uint64_t inner = kPairs[s].isr ? 0 : isr_cycles_ - o.isr_at_begin;
       spans_[s].add(incl, incl >= inner ? incl - inner : 0);
+      if (s == TELEMETRY) {
+        frame_incl_ += incl;
+        frame_excl_ += incl >= inner ? incl - inner : 0;
+        ++frame_pieces_;
+      }
       if (s == POLL && !poll_busy_) idle_polls_.add(incl, incl >= inner ? incl - inner : 0);
-      if (kPairs[s].isr) isr_cycles_ += incl;
+      if (kPairs[s].isr && !exact_isr_) isr_cycles_ += incl;
       return;
     }
   }

@@ -2,7 +2,10 @@
 //
 // Each BEGIN/END code pair is timed on its own, so nested spans (a control tick inside a poll
 // pass, an ISR inside either) are all measured. ISRs never nest on these boards, so the cycles
-// spent in ISRs during a span can be subtracted to give the span's own ("exclusive") cost.
+// spent in ISRs during a span can be subtracted to give the span's own ("exclusive") cost. The
+// cycles subtracted are the interrupts' whole cost, from the vector taken to its reti, when the
+// harness reports them (interrupt()); the ISR spans' markers alone would miss the interrupt
+// response and each ISR's prologue and epilogue (~20 cycles an interrupt).
 #pragma once
 #include <stdint.h>
 #include <stdio.h>
@@ -25,7 +28,10 @@ struct SpanStats {
 
 class MarkerStats {
  public:
-  enum Span { POLL, TICK, TELEMETRY, UART_RX, UART_TX, ENCODER, ADC, kSpans };
+  // TELEMETRY times each piece of a telemetry frame (its snapshot, its fields, its body, each
+  // piece of its check); TELEMETRY_FRAME, derived, the pieces of one frame added up, counted at
+  // the frame's end mark (HAL_TRACE_STREAM_FRAME_DONE).
+  enum Span { POLL, TICK, TELEMETRY, UART_RX, UART_TX, ENCODER, ADC, TELEMETRY_FRAME, kSpans };
   static const char* span_name(int s);
   static int span_by_name(const std::string& name);  // -1 when unknown
 
@@ -35,6 +41,8 @@ class MarkerStats {
   void mark(uint8_t code, uint64_t cycle);
   // A reset ends every open span unmeasured.
   void on_mcu_reset();
+  // The core took an interrupt (running) or returned from one, at a cycle.
+  void interrupt(bool running, uint64_t cycle);
 
   uint64_t isr_cycles() const { return isr_cycles_; }
   uint64_t marks() const { return marks_; }
@@ -60,10 +68,14 @@ class MarkerStats {
   SpanStats spans_[kSpans];
   Open open_[kSpans];
   uint64_t isr_cycles_ = 0;
+  bool exact_isr_ = false;  // interrupt() reports them: ISR cycles from vector to reti
+  bool in_vector_ = false;
+  uint64_t vector_begin_ = 0;
   uint64_t marks_ = 0, watchdog_ = 0, unknown_ = 0;
   // Poll passes that ran neither a tick nor telemetry: the cost of a pass with nothing to do.
   bool poll_busy_ = false;
   SpanStats idle_polls_;
+  uint64_t frame_incl_ = 0, frame_excl_ = 0, frame_pieces_ = 0;  // the telemetry frame so far
   uint64_t since_ = 0;
 };
 

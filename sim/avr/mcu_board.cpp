@@ -177,6 +177,9 @@ bool McuBoard::load(std::string* err) {
 
   // ---- GPIOR0 markers ----
   avr_register_io_write(avr_, kMcu.gpior0, on_gpior0, this);
+  // The core's interrupt state (the vector running, 0 after its reti): what the markers' spans
+  // subtract as ISR time, vector to reti.
+  avr_irq_register_notify(avr_get_interrupt_irq(avr_, AVR_INT_ANY) + AVR_INT_IRQ_RUNNING, on_interrupt_running, this);
 
   // ---- EEPROM: the file replaces what the ELF's .eeprom section loaded ----
   // The module's own buffer (the ioctls copy): it is what the firmware reads and writes.
@@ -594,6 +597,11 @@ void McuBoard::on_adc_trigger(avr_irq_t*, uint32_t v, void* p) {
 void McuBoard::on_gpior0(avr_t* avr, uint16_t addr, uint8_t v, void* p) {
   avr->data[addr] = v;
   static_cast<McuBoard*>(p)->markers_.mark(v, avr->cycle);
+}
+
+void McuBoard::on_interrupt_running(avr_irq_t*, uint32_t vector, void* p) {
+  McuBoard* self = static_cast<McuBoard*>(p);
+  self->markers_.interrupt(vector != 0, self->avr_->cycle);
 }
 
 // ---------------------------------------------------------------- EEPROM

@@ -107,6 +107,7 @@ class McuBoard {
   static void on_uart_xoff(avr_irq_t* irq, uint32_t v, void* p);
   static void on_adc_trigger(avr_irq_t* irq, uint32_t v, void* p);
   static void on_gpior0(avr_t* avr, uint16_t addr, uint8_t v, void* p);
+  static void on_interrupt_running(avr_irq_t* irq, uint32_t vector, void* p);
   static void on_eecr(avr_t* avr, uint16_t addr, uint8_t v, void* p);
   static uint64_t on_eeprom_done(avr_t* avr, uint64_t when, void* p);
   static uint64_t on_encoder_timer(avr_t* avr, uint64_t when, void* p);
