@@ -33,8 +33,9 @@ TRUTH_NOTES = [
     "simavr's UART never overruns: its 64-byte input FIFO with XON/XOFF holds what a late RX ISR would lose",
     "a pty ignores the baud rate; TCP adds no wire time either, only the simulated UART paces bytes",
     "EEPROM writes are instant in simavr; the harness models the chip's 3.3 ms busy time (EEPE held)",
-    "ISR spans are counted between the GPIOR0 markers: add ~8 cycles entry/vector plus prologue/epilogue "
-    "(docs/avr.md lists them) for the full cost",
+    "ISR time is counted from the vector taken to its reti (simavr's interrupt state) and subtracted from every "
+    "span's 'without ISRs' figure; each ISR's own mean/worst is its span between the GPIOR0 markers, ~25 cycles "
+    "short of its full cost (docs/avr.md lists the prologues and epilogues)",
     "INTn level sensing is evaluated on pin changes only (simavr's strict per-cycle mode is off; no INTn is enabled)",
 ]
 
@@ -82,7 +83,8 @@ def board_summary(st: dict) -> dict:
     return {
         "sim_s": round(m["elapsed_cycles"] / F_CPU, 3),
         "tick": span(st, "tick"),
-        "telemetry": span(st, "telemetry"),
+        "telemetry": span(st, "telemetry_frame"),        # a whole frame: its pieces added up
+        "telemetry_piece": span(st, "telemetry"),        # each piece (between ticks, one at a time)
         "poll": span(st, "poll"),
         "isr": {k: span(st, k) for k in ("uart_rx", "uart_tx", "encoder", "adc")},
         "isr_fraction": round(m["isr_fraction"], 4),
@@ -305,7 +307,9 @@ def print_report(out: dict) -> None:
             tick = (f"tick {t['mean']:.0f} mean / {t['max']} worst cycles ({t['mean_excl']:.0f} / {t['max_excl']} without "
                     f"ISRs), {t['per_s']:.0f} ticks/s" if t.get("count") else "tick: no markers")
             tel = b["telemetry"]
-            tel_s = f", telemetry frame {tel['mean']:.0f} / {tel['max']}" if tel.get("count") else ""
+            pc = b["telemetry_piece"]
+            tel_s = (f", telemetry frame {tel['mean']:.0f} / {tel['max']} ({tel['mean_excl']:.0f} / {tel['max_excl']} without "
+                     f"ISRs; its pieces at most {pc['max_excl']})" if tel.get("count") else "")
             print(f"  {r:8s} {tick}{tel_s}")
             print(f"           firmware-counted: {b['tick_overruns']} ticks ended after the next was due, "
                   f"{b['ticks_late']} started late, {b['ticks_skipped']} periods skipped")

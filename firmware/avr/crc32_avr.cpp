@@ -19,9 +19,10 @@ const uint32_t kTable[256] PROGMEM = {
 };
 }  // namespace
 
-uint32_t crc32(const uint8_t* data, uint16_t n) {
-  uint32_t c = 0xFFFFFFFFul;
-  if (n == 0) return ~c;
+uint32_t crc32(const uint8_t* data, uint16_t n) { return ~crc32_update(0xFFFFFFFFul, data, n); }
+
+uint32_t crc32_update(uint32_t c, const uint8_t* data, uint16_t n) {
+  if (n == 0) return c;
   const uint8_t four = 4;
   // c = kTable[(c ^ b) & 0xFF] ^ (c >> 8), little-endian table entries:
   //   c0' = T0 ^ c1, c1' = T1 ^ c2, c2' = T2 ^ c3, c3' = T3.
@@ -46,7 +47,7 @@ uint32_t crc32(const uint8_t* data, uint16_t n) {
       : [c] "+r"(c), [n] "+w"(n), [p] "+x"(data)
       : [four] "r"(four), [tab] "i"(kTable)
       : "r30", "r31", "memory");
-  return ~c;
+  return c;
 }
 
 }  // namespace synhand

@@ -12,4 +12,8 @@ namespace synhand {
 // The CRC-32 of data[0..n), init and final xor included.
 uint32_t crc32(const uint8_t* data, uint16_t n);
 
+// The same in steps: the register after data[0..n) from the register c before it, with no init
+// and no final xor. crc32(d, a + b) == ~crc32_update(crc32_update(0xFFFFFFFF, d, a), d + a, b).
+uint32_t crc32_update(uint32_t c, const uint8_t* data, uint16_t n);
+
 }  // namespace synhand

@@ -26,6 +26,9 @@ enum HalTrace : uint8_t {
   HAL_TRACE_TICK_END = 0x04,
   HAL_TRACE_TELEMETRY_BEGIN = 0x05,
   HAL_TRACE_TELEMETRY_END = 0x06,
+  // A point mark: a stream frame sent in pieces (Link::start_stream_framed) is queued. With the
+  // telemetry spans of its pieces between it and the one before, the whole frame's cost.
+  HAL_TRACE_STREAM_FRAME_DONE = 0x07,
 };
 
 class Hal {

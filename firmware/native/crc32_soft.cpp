@@ -10,10 +10,11 @@ const uint32_t kTable[256] = {
 };
 }  // namespace
 
-uint32_t crc32(const uint8_t* data, uint16_t n) {
-  uint32_t c = 0xFFFFFFFFul;
+uint32_t crc32(const uint8_t* data, uint16_t n) { return ~crc32_update(0xFFFFFFFFul, data, n); }
+
+uint32_t crc32_update(uint32_t c, const uint8_t* data, uint16_t n) {
   for (const uint8_t* const end = data + n; data != end;) c = kTable[static_cast<uint8_t>(c ^ *data++)] ^ (c >> 8);
-  return ~c;
+  return c;
 }
 
 }  // namespace synhand

@@ -37,7 +37,16 @@ struct FakeHal : public synhand::Hal {
 
   void feed(const uint8_t* p, size_t n) { rx.insert(rx.end(), p, p + n); }
 
-  uint32_t micros() override { return now; }
+  // What micros() returns next, one value a call, before it returns `now` again (each value also
+  // becomes `now`): a pass of the firmware whose work takes time.
+  std::deque<uint32_t> clock_script;
+  uint32_t micros() override {
+    if (!clock_script.empty()) {
+      now = clock_script.front();
+      clock_script.pop_front();
+    }
+    return now;
+  }
   int16_t serial_read() override {
     if (rx.empty()) return -1;
     uint8_t b = rx.front();

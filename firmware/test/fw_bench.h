@@ -77,6 +77,15 @@ struct BoardBench {
     return std::vector<Sent>(out.begin() + static_cast<long>(first), out.end());
   }
 
+  // One pass of the board's loop at hal.now (through hal.clock_script, if set); returns the
+  // frames it sent.
+  std::vector<Sent> pass() {
+    const size_t first = out.size();
+    fw.poll();
+    collect();
+    return std::vector<Sent>(out.begin() + static_cast<long>(first), out.end());
+  }
+
   // Runs until the link watchdog has expired (its configured timeout plus 50 ms).
   void fall_silent() { run(static_cast<uint32_t>(fw.config().link_timeout * 1000.0f) + 50); }
 

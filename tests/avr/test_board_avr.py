@@ -155,8 +155,33 @@ def test_marker_build_reports_cycle_statistics(simavr_url, simavr_hand):
     spans = th["markers"]["spans"]
     sim_s = th["markers"]["elapsed_cycles"] / 16e6
     assert spans["tick"]["count"] == pytest.approx(1000 * sim_s, rel=0.05)
-    assert spans["telemetry"]["count"] == pytest.approx(500 * sim_s, rel=0.1)
+    # A frame is timed piece by piece (its snapshot, fields, body, check) and as a whole.
+    assert spans["telemetry_frame"]["count"] == pytest.approx(500 * sim_s, rel=0.1)
+    assert spans["telemetry"]["count"] >= 4 * spans["telemetry_frame"]["count"]
+    assert spans["telemetry"]["max"] < spans["telemetry_frame"]["mean"] < 16000
     assert 0 < spans["tick"]["mean"] < 16000
     assert spans["adc"]["count"] > 15000 * sim_s
     assert th["ram"]["free_at_lowest"] > 0
     assert th["rtt_cycles"]["n"] > 0
+
+
+def test_isr_time_counts_from_the_vector_to_its_reti(simavr_url, simavr_hand):
+    # What the spans' "excl" figures subtract: every interrupt's whole cost, the response and the
+    # vector's jump, the prologue before its marker and the epilogue and reti after it, not only
+    # the marked middle (which left ~25 cycles an interrupt in the tick's own count).
+    url = simavr_url("thumb", markers=1)
+    with Board(url) as b:
+        hand = simavr_hand(url)
+        hand.stats_reset()
+        b.set_telemetry(500)
+        time.sleep(0.5)
+        st = hand.stats()
+        b.set_telemetry(0)
+    m = st["boards"]["thumb"]["markers"]
+    isr = [m["spans"][k] for k in ("uart_rx", "uart_tx", "encoder", "adc")]
+    n = sum(s["count"] for s in isr)
+    marked = sum(s.get("total", 0) for s in isr)
+    assert n > 5000
+    assert marked + 15 * n < m["isr_cycles"] < marked + 60 * n
+    tick = m["spans"]["tick"]
+    assert tick["mean_excl"] < tick["mean"]

@@ -23,6 +23,14 @@ const uint16_t kHeartbeatTicks = proto::kHeartbeatPeriodMs * 1000u / kTickUs;
 const uint16_t kJournalTicks = 100;  // the journal decides at 10 Hz whether to record
 const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-current, thermal, driver
 const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
+// Between the ticks (Firmware::background): a piece of work begins only with this much time
+// left before the next tick. The longest piece, the COBS body of an accel_bulk frame (109
+// bytes), is about 1.6 k cycles on the board, with the interrupts that come meanwhile under
+// 2.2 k (140 µs); a telemetry frame's pieces are 0.4-1.0 k. A command (its frame checked, its
+// handler, its reply) takes up to about 4 k (250 µs), as does a journal record begun; a command
+// that does not fit waits, a period at most.
+const int32_t kPieceSlackUs = 150;
+const int32_t kCommandSlackUs = 300;
 
 // Fault bits of joint j (encoder, over-current, thermal, driver = bits 0..3 of its nibble), as a
 // table: 1ul << (8 + 4 j) is a bit-at-a-time loop on the AVR, ~100 cycles each time.
@@ -66,10 +74,14 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   telemetry_hz_ = 0;
   telemetry_seq_ = accel_seq_ = heartbeat_seq_ = event_seq_ = 0;
   accel_on_ = false;
+  accel_ready_ = false;
+  telemetry_stage_ = TELEMETRY_IDLE;
+  journal_due_ = false;
+  last_link_poll_us_ = 0;
   accel_period_us_ = static_cast<uint32_t>(ticks_for_rate(proto::kDefaultAccelRate)) * kTickUs;
   memset(accel_zero_q4_, 0, sizeof accel_zero_q4_);
   memset(accel_scale_q12_, 0, sizeof accel_scale_q12_);
-  memset(&accel_, 0, sizeof accel_);
+  memset(&accel_frame_, 0, sizeof accel_frame_);
   accel_overflow_ = 0;
   session_id_ = 0;
   session_end_ = proto::SESSIONEND_NONE;
@@ -244,7 +256,6 @@ void Firmware::poll() {
     faults_.raise(proto::FAULT_RX_OVERFLOW);
     faults_.release(proto::FAULT_RX_OVERFLOW);
   }
-  link_.poll(*this, now);
 
   if (sched_.poll(now)) {
     hal_.trace(HAL_TRACE_TICK_BEGIN);
@@ -253,7 +264,7 @@ void Firmware::poll() {
     sched_.tick_done(hal_.micros());
     if (sched_.task_due(task_telemetry_)) {
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
-      send_telemetry(now);
+      snapshot_telemetry(now);
       hal_.trace(HAL_TRACE_TELEMETRY_END);
     }
     if (sched_.task_due(task_heartbeat_) && !telemetry_hz_) {
@@ -264,12 +275,19 @@ void Firmware::poll() {
       link_.send_stream(hb, heartbeat_seq_);
     }
     if (sched_.task_due(task_accel_) && accel_on_) sample_accel(now);
-    if (sched_.task_due(task_journal_)) {
-      int16_t pos[kJournalJoints];
-      journal_positions(pos);
-      journal_.tick(sched_.now_ms(), pos, known_mask_);
-    }
+    if (sched_.task_due(task_journal_)) journal_due_ = true;
   }
+  // Commands one at a time where one fits before the next tick, and all that wait after two
+  // periods without, whatever the time left: none waits longer than that.
+  const uint32_t t = hal_.micros();  // after the tick, if one ran
+  if (static_cast<uint32_t>(t - last_link_poll_us_) >= 2u * sched_.period_us()) {
+    link_.poll(*this, t);
+    last_link_poll_us_ = t;
+  } else if (sched_.slack_us(t) >= kCommandSlackUs) {
+    link_.poll(*this, t, 255, true);
+    last_link_poll_us_ = t;
+  }
+  background();
 
   // One EEPROM byte at a time, whoever has one waiting: never blocks the tick.
   const uint8_t ev = store_.poll();
@@ -365,20 +383,46 @@ void Firmware::journal_positions(int16_t pos[kJournalJoints]) const {
   for (uint8_t j = 0; j < kJournalJoints; ++j) pos[j] = j < info_.n_dc ? joints_[j].position() : 0;
 }
 
-void Firmware::send_telemetry(uint32_t now_us) {
-  // Every field written once (no memset of the whole frame first), the modes gathered with a
-  // constant shift (joints taken from the last), straight into the frame (Link::Framed): this
-  // runs up to 500 times a second.
-  Link::Framed<proto::Telemetry> f;
-  proto::Telemetry& t = f.m;
+void Firmware::background() {
+  // The frames' pieces, most urgent first, each begun only when it ends before the next tick is
+  // due (docs/firmware_control.md, "Between the ticks"): the tick waits for the piece in hand at
+  // most, never for a whole frame.
+  while (sched_.slack_us(hal_.micros()) >= kPieceSlackUs) {
+    if (link_.tx_pending()) {
+      link_.tx_step();
+    } else if (accel_ready_) {
+      start_accel();
+    } else if (telemetry_stage_ != TELEMETRY_IDLE) {
+      hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
+      if (telemetry_stage_ == TELEMETRY_DERIVE) derive_telemetry();
+      else start_telemetry();
+      hal_.trace(HAL_TRACE_TELEMETRY_END);
+    } else if (journal_due_ && sched_.slack_us(hal_.micros()) >= kCommandSlackUs) {
+      // The journal's 10 Hz look at the positions (a record it starts costs a command's time).
+      journal_due_ = false;
+      int16_t pos[kJournalJoints];
+      journal_positions(pos);
+      journal_.tick(sched_.now_ms(), pos, known_mask_);
+    } else {
+      return;
+    }
+  }
+}
+
+void Firmware::snapshot_telemetry(uint32_t now_us) {
+  // What the tick left, copied at its end: the fields that cost arithmetic (the torque
+  // estimate, the heat percentage) follow in a piece of their own. Every field written once (no
+  // memset of the whole frame first), the modes gathered with a constant shift (joints taken
+  // from the last), straight into the frame (Link::Framed).
+  if (telemetry_stage_ != TELEMETRY_IDLE) ++telemetry_seq_;  // the one not sent: a gap the host sees
+  proto::Telemetry& t = telemetry_.m;
   t.board_time_us = now_us;
   t.state = state();
   t.faults = faults_.latched();
   uint8_t modes = 0;
   for (int8_t j = proto::kMaxDcJoints - 1; j >= 0; --j) {
     if (j >= info_.n_dc) {
-      t.position[j] = t.current[j] = t.torque[j] = t.pwm[j] = 0;
-      t.thermal[j] = 0;
+      t.position[j] = t.current[j] = t.pwm[j] = 0;
       modes = static_cast<uint8_t>(modes << 2);
       continue;
     }
@@ -386,32 +430,58 @@ void Firmware::send_telemetry(uint32_t now_us) {
     modes = static_cast<uint8_t>((modes << 2) | (jt.mode() & 3u));
     t.position[j] = jt.position();
     t.current[j] = jt.current_ma();
-    t.torque[j] = jt.torque_estimate();
     t.pwm[j] = jt.pwm();
-    t.thermal[j] = thermal_[j].heat_percent();
   }
   t.modes = modes;
   for (uint8_t s = 0; s < proto::kMaxServos; ++s)
     t.position[proto::kMaxDcJoints + s] = s < info_.n_servo ? servo_target_[s] : 0;
-  link_.send_stream_framed(f, telemetry_seq_);
+  telemetry_stage_ = TELEMETRY_DERIVE;
+}
+
+void Firmware::derive_telemetry() {
+  // The torque estimate from the snapshot's current (inverse eq 5.5), the heat as it stands.
+  proto::Telemetry& t = telemetry_.m;
+  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) {
+    if (j < info_.n_dc) {
+      t.torque[j] = joints_[j].torque_model().torque_for_current(t.current[j]);
+      t.thermal[j] = thermal_[j].heat_percent();
+    } else {
+      t.torque[j] = 0;
+      t.thermal[j] = 0;
+    }
+  }
+  telemetry_stage_ = TELEMETRY_START;
+}
+
+void Firmware::start_telemetry() {
+  // The frame's body into the transmit buffer; its check follows in pieces (Link::tx_step).
+  telemetry_stage_ = TELEMETRY_IDLE;
+  link_.start_stream_framed(telemetry_, telemetry_seq_, HAL_TRACE_TELEMETRY_BEGIN);
+}
+
+void Firmware::start_accel() {
+  accel_ready_ = false;
+  if (!link_.start_stream_framed(accel_frame_, accel_seq_))
+    accel_overflow_ = static_cast<uint16_t>(accel_overflow_ + accel_frame_.m.count);
+  accel_frame_.m.count = 0;
 }
 
 void Firmware::sample_accel(uint32_t now_us) {
-  if (accel_.count == 0) {
-    accel_.t0_us = now_us;
-    accel_.dt_us = static_cast<uint16_t>(accel_period_us_);
+  if (accel_ready_) start_accel();  // a full batch still waiting goes now, before it is overwritten
+  if (accel_frame_.m.count == 0) {
+    accel_frame_.m.t0_us = now_us;
+    accel_frame_.m.dt_us = static_cast<uint16_t>(accel_period_us_);
   }
   for (uint8_t a = 0; a < proto::kAccelAxes; ++a) {
     // (counts - zero) · scale in 1e-2 m/s²: Q4 × Q12 >> 16 stays inside 32 bits (|d| ≤ 16368,
     // scale ≤ 100·4096), where a 64-bit product would cost the AVR hundreds of cycles.
     const int32_t d_q4 = (static_cast<int32_t>(hal_.adc_accel(a)) << 4) - accel_zero_q4_[a];
     const int32_t v = (d_q4 * accel_scale_q12_[a]) >> 16;
-    accel_.samples[accel_.count * proto::kAccelAxes + a] = clamp16(v, -32767, 32767);
+    accel_frame_.m.samples[accel_frame_.m.count * proto::kAccelAxes + a] = clamp16(v, -32767, 32767);
   }
-  if (++accel_.count == proto::kAccelSamplesPerFrame) {
-    accel_.overflow = accel_overflow_;
-    if (!link_.send_stream(accel_, accel_seq_)) accel_overflow_ = static_cast<uint16_t>(accel_overflow_ + accel_.count);
-    accel_.count = 0;
+  if (++accel_frame_.m.count == proto::kAccelSamplesPerFrame) {
+    accel_frame_.m.overflow = accel_overflow_;
+    accel_ready_ = true;  // sent between the ticks (background)
   }
 }
 
@@ -574,7 +644,8 @@ uint8_t Firmware::on(const proto::SetAccelStream& m) {
   if (!info_.has_accel) return proto::ERROR_UNSUPPORTED;
   if (m.on > 1) return proto::ERROR_OUT_OF_RANGE;
   accel_on_ = m.on != 0;
-  accel_.count = 0;
+  if (accel_ready_) start_accel();  // the full batch still waiting, before the count restarts
+  accel_frame_.m.count = 0;
   sched_.set_task_every(task_accel_, accel_on_ ? ticks_for_rate(cfg_.accel_rate) : 0);
   return proto::ERROR_NONE;
 }

@@ -81,7 +81,11 @@ class Firmware {
   void check_faults(uint32_t now_us);
   void enter_safe_state();
   void all_joints_off();
-  void send_telemetry(uint32_t now_us);
+  void background();
+  void snapshot_telemetry(uint32_t now_us);
+  void derive_telemetry();
+  void start_telemetry();
+  void start_accel();
   void sample_accel(uint32_t now_us);
   void send_event(uint8_t code, uint32_t arg, uint32_t now_us);
   void eeprom_failed(uint8_t store, uint32_t now_us);  // store: proto EepromStore
@@ -116,6 +120,12 @@ class Firmware {
   uint8_t task_telemetry_, task_heartbeat_, task_journal_, task_accel_;
   uint16_t telemetry_hz_;
 
+  // The telemetry frame's message, behind room for its header (Link::start_stream_framed), and
+  // how far it has come: snapshot taken at a tick, derived fields, body sent (idle).
+  enum TelemetryStage : uint8_t { TELEMETRY_IDLE = 0, TELEMETRY_DERIVE, TELEMETRY_START };
+  Link::Framed<proto::Telemetry> telemetry_;
+  uint8_t telemetry_stage_;
+
   // Stream counters (the frame seq of each stream).
   uint16_t telemetry_seq_;
   uint16_t accel_seq_;
@@ -127,7 +137,10 @@ class Firmware {
   uint32_t accel_period_us_;
   int32_t accel_zero_q4_[proto::kAccelAxes];   // counts·16
   int32_t accel_scale_q12_[proto::kAccelAxes]; // 1e-2 m/s² per count, ·4096
-  proto::AccelBulk accel_;
+  Link::Framed<proto::AccelBulk> accel_frame_;  // the batch being filled (sent in pieces, Link)
+  bool accel_ready_;                             // full, waiting to be sent
+  bool journal_due_;                             // the journal's tick, waiting for time
+  uint32_t last_link_poll_us_;
   uint16_t accel_overflow_;
 
   // The host session (open_session): its id (0 before the first since boot) and how it stands

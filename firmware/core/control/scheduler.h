@@ -49,6 +49,10 @@ class Scheduler {
   const SchedulerStats& stats() const { return stats_; }
   void clear_stats();
   uint32_t next_due_us() const { return next_due_; }
+  // µs until the next tick is due (negative: due or late); the period before start().
+  int32_t slack_us(uint32_t now_us) const {
+    return started_ ? static_cast<int32_t>(next_due_ - now_us) : static_cast<int32_t>(period_us_);
+  }
   uint16_t period_us() const { return period_us_; }
 
  private:

@@ -15,17 +15,25 @@ uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payl
   return frame_encode_raw(out, id, seq, raw, len);
 }
 
-uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
-  if (len > proto::kMaxPayload) return 0;
+uint16_t frame_encode_body(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
   raw[0] = proto::kProtocolVersion;
   raw[1] = id;
   raw[2] = static_cast<uint8_t>(seq);
   raw[3] = static_cast<uint8_t>(seq >> 8);
+  return cobs_encode(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out);
+}
+
+uint8_t frame_close(uint8_t* out, uint16_t body, uint32_t crc) {
+  frame_put_check(out + body, crc);
+  out[body + proto::kCheckLen] = 0;
+  return static_cast<uint8_t>(body + proto::kCheckLen + 1);
+}
+
+uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
+  if (len > proto::kMaxPayload) return 0;
   // Two passes: COBS, then the CRC over its output (the bytes the wire carries).
-  const uint16_t enc = cobs_encode(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out);
-  frame_put_check(out + enc, crc32(out, enc));
-  out[enc + proto::kCheckLen] = 0;
-  return static_cast<uint8_t>(enc + proto::kCheckLen + 1);
+  const uint16_t enc = frame_encode_body(out, id, seq, raw, len);
+  return frame_close(out, enc, crc32(out, enc));
 }
 
 FrameDecoder::Result FrameDecoder::push(uint8_t byte) {

@@ -29,7 +29,13 @@ class Link {
   // Bytes of transmit buffer kept free for replies when deciding whether a stream frame fits.
   static const uint8_t kReplyReserve = 40;
 
-  explicit Link(Hal& hal) : hal_(hal), last_rx_us_(0), rx_seen_(false), dedup_next_(0) {
+  // A stream frame sent in pieces (start_stream_framed) has its check computed this many
+  // encoded bytes at a time by tx_step(): about 0.5 k cycles (30 µs) a piece on the board.
+  static const uint8_t kTxPieceBytes = 16;
+
+  explicit Link(Hal& hal)
+      : hal_(hal), last_rx_us_(0), rx_seen_(false), dedup_next_(0), job_out_(0), job_crc_(0), job_body_(0),
+        job_done_(0), job_trace_(0) {
     stats_ = LinkStats();
     for (uint8_t i = 0; i < proto::kDedupWindow; ++i) dedup_[i].valid = false;
   }
@@ -37,9 +43,11 @@ class Link {
   // Drains the receive buffer, running each valid command through ctx (see proto::dispatch).
   // ctx.frame_received(now_us) sees every valid frame before it is handled, so the link
   // watchdog knows the host is back before the frame's command runs. Returns true when at
-  // least one valid frame arrived.
+  // least one valid frame arrived. With one_frame, it returns after the first frame handled
+  // (what follows stays in the receive buffer for the next call): a caller that must bound
+  // the time a call takes.
   template <class Ctx>
-  bool poll(Ctx& ctx, uint32_t now_us, uint8_t max_bytes = 255) {
+  bool poll(Ctx& ctx, uint32_t now_us, uint8_t max_bytes = 255, bool one_frame = false) {
     bool got = false;
     for (uint8_t k = 0; k < max_bytes; ++k) {
       const int16_t c = hal_.serial_read();
@@ -56,6 +64,7 @@ class Link {
       rx_seen_ = true;
       ctx.frame_received(now_us);
       handle(ctx, rx_.id(), rx_.seq(), rx_.payload(), rx_.payload_len());
+      if (one_frame) break;
     }
     return got;
   }
@@ -94,6 +103,29 @@ class Link {
   bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
     if (wire_layout<M>()) return send(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, false);
     return send_stream(f.m, counter);
+  }
+
+  // The same frame in pieces, so that a long stream frame never holds up the control tick: the
+  // header and the COBS body go into the transmit buffer now, and tx_step() computes the check
+  // a piece at a time and queues the frame with the last one. The caller steps it between ticks
+  // while tx_pending(); any other frame sent meanwhile (a reply, an event, the next stream
+  // frame) first completes it, so frames never interleave on the wire. Where the HAL has no
+  // room to claim, the frame is sent whole at once. trace: a HalTrace begin code whose span
+  // (code, code + 1) marks each later piece, and HAL_TRACE_STREAM_FRAME_DONE the frame's end
+  // (the caller marks the start); 0 for none.
+  template <class M>
+  bool start_stream_framed(Framed<M>& f, uint16_t& counter, uint8_t trace = 0) {
+    if (wire_layout<M>()) return start(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, trace);
+    uint8_t raw[proto::kHeaderLen + M::kLen];  // read by start() only: the body is encoded there
+    f.m.pack(raw + proto::kHeaderLen);
+    return start(M::kId, counter++, raw, M::kLen, trace);
+  }
+  bool tx_pending() const { return job_out_ != 0; }
+  // One piece of the pending frame; true when the frame was queued with it.
+  bool tx_step();
+  // The rest of the pending frame, now.
+  void tx_finish() {
+    while (job_out_) tx_step();
   }
 
   // A new host session: none of the commands remembered are retransmissions of its commands.
@@ -149,6 +181,7 @@ class Link {
   void on_bad_frame(FrameDecoder::Result r);
   // raw: the packed payload at raw + kHeaderLen, with room for the header and the CRC around it.
   bool send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply);
+  bool start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace);
 
   Hal& hal_;
   FrameDecoder rx_;
@@ -157,6 +190,13 @@ class Link {
   bool rx_seen_;
   Seen dedup_[proto::kDedupWindow];
   uint8_t dedup_next_;
+  // The stream frame in pieces: its claim in the transmit buffer (0: none), the CRC register
+  // over the body bytes done so far, the body's length.
+  uint8_t* job_out_;
+  uint32_t job_crc_;
+  uint8_t job_body_;
+  uint8_t job_done_;
+  uint8_t job_trace_;
 };
 
 }  // namespace synhand
