@@ -35,6 +35,8 @@ const int16_t kDutyMax = 1000;  // per mille, proto::kPwmMax
 // round(mag * 0.4) exactly.
 const uint32_t kDutyToOcrQ16 = (static_cast<uint32_t>(SYNHAND_MOTOR_PWM_TOP) * 65536ul + kDutyMax / 2) / kDutyMax;
 
+uint8_t dir_high;  // bit ch: channel ch's DIR pin is high (motors_begin drives them all low)
+
 }  // namespace
 
 void motors_begin() {
@@ -52,6 +54,7 @@ void motors_begin() {
     gpio_make_output(d.en);
     gpio_write(d.dir, false);
     gpio_make_output(d.dir);
+    dir_high = 0;
     gpio_write(d.pwm, false);
     gpio_make_output(d.pwm);
     gpio_make_input_pullup(d.diag);
@@ -79,8 +82,13 @@ void motor_set_duty(uint8_t ch, int16_t duty) {
   uint16_t mag = static_cast<uint16_t>(reverse ? -duty : duty);
   if (mag > kDutyMax) mag = kDutyMax;
   const uint16_t ocr = static_cast<uint16_t>((mag * kDutyToOcrQ16 + 0x8000u) >> 16);
+  // DIR is written when it changes only: a write is a locked read-modify-write of its port.
+  const uint8_t bit = static_cast<uint8_t>(1u << ch);
+  if (reverse != ((dir_high & bit) != 0)) {
+    gpio_write(d.dir, reverse);
+    dir_high = static_cast<uint8_t>(dir_high ^ bit);
+  }
   // No ISR touches the timers, so the 16-bit compare write needs no lock.
-  gpio_write(d.dir, reverse);
   *d.ocr = ocr;
 }
 

@@ -1,6 +1,8 @@
 // test_pid.cpp — the fixed-point PID: gains, windup and recovery, bumpless transfer, limits.
 #include "doctest_include.h"
 
+#include <initializer_list>
+
 #include "core/control/pid.h"
 
 using namespace synhand;
@@ -154,4 +156,26 @@ TEST_CASE("pid: magnitude loop with out_min = 0 never goes negative") {
   p.configure(gains(0.3f, 30.0f, 0.0f, 0, 1000), 1000);
   for (int i = 0; i < 200; ++i) CHECK(p.update(0, 500, 1000) == 0);
   CHECK(p.integrator_q16() == 0);
+}
+
+TEST_CASE("pid: the periods of a tick are its dt rounded to whole periods, capped; catch-up by additions") {
+  // periods_in against the division it replaces: round(dt / nom), at most the cap.
+  for (uint16_t nom : {1000u, 500u, 14000u, 20000u}) {
+    for (uint32_t dt = 0; dt <= 65535u; dt += (dt < 10u * nom ? 1u : 97u)) {
+      const uint32_t want = (dt + nom / 2) / nom;
+      const uint8_t got = periods_in(static_cast<uint16_t>(dt), nom, Pid::kMaxCatchUpTicks);
+      REQUIRE(got == (want > Pid::kMaxCatchUpTicks ? Pid::kMaxCatchUpTicks : want));
+    }
+  }
+  for (int32_t v : {0L, 1L, -1L, 123456789L, -268435456L, 268435455L}) {
+    for (uint8_t n = 0; n <= 4; ++n) CHECK(mul_small(v, n) == v * n);
+  }
+  // Update by dt and by its periods: the same step.
+  Pid a, b;
+  a.configure(gains(2.0f, 50.0f, 0.01f), 1000);
+  b.configure(gains(2.0f, 50.0f, 0.01f), 1000);
+  for (uint16_t dt : {1000u, 3000u, 1000u, 1600u, 0u, 5000u}) {
+    CHECK(a.update(200, 0, dt) == b.update_periods(200, 0, periods_in(dt, 1000, Pid::kMaxCatchUpTicks)));
+    CHECK(a.integrator_q16() == b.integrator_q16());
+  }
 }

@@ -5,13 +5,17 @@
 // Per-tick functions called once per joint: inlining saves the AVR's register save/restore
 // (50-70 cycles a call), which -Os would otherwise keep.
 // SYNHAND_FLATTEN inlines everything a function calls into it (the tick's joint update: its
-// PID, filter and torque model are called from nowhere else per tick).
+// PID, filter and torque model are called from nowhere else per tick). SYNHAND_NOINLINE keeps
+// such a function out of its one caller, where the link-time optimiser would otherwise put it
+// and both would run short of registers (the joint update inside the tick: 0.7 k cycles more).
 #if defined(__GNUC__)
 #define SYNHAND_ALWAYS_INLINE inline __attribute__((always_inline))
 #define SYNHAND_FLATTEN __attribute__((flatten))
+#define SYNHAND_NOINLINE __attribute__((noinline))
 #else
 #define SYNHAND_ALWAYS_INLINE inline
 #define SYNHAND_FLATTEN
+#define SYNHAND_NOINLINE
 #endif
 
 namespace synhand {
@@ -78,6 +82,37 @@ inline int32_t mulu16x32(uint16_t a, int32_t b) {
 #else
   return static_cast<int32_t>(static_cast<uint32_t>(a) * static_cast<uint32_t>(b));
 #endif
+}
+
+// v · n for the catch-up counts 0..4 of a late tick: additions, where a 32x8 product is a
+// library call (~60 cycles on the AVR, with its operands moved into fixed registers).
+inline int32_t mul_small(int32_t v, uint8_t n) {
+  int32_t r = 0;
+  while (n--) r += v;
+  return r;
+}
+
+// Whole periods in dt (1 on every normal tick), capped at cap <= 4: dt rounded to whole
+// periods, counted rather than divided (a late tick covers a few periods; a division costs the
+// AVR ~200 cycles, on exactly the ticks that are already late). In 16 bits while they hold
+// nom/2 + 4·nom (periods up to 14 ms; the control period is 1 ms).
+inline uint8_t periods_in(uint16_t dt_us, uint16_t nom_us, uint8_t cap) {
+  if (dt_us == nom_us) return 1;
+  uint8_t n = 0;
+  if (nom_us <= 14000u) {
+    uint16_t edge = static_cast<uint16_t>(nom_us / 2);
+    while (n < cap && dt_us >= edge) {
+      ++n;
+      edge = static_cast<uint16_t>(edge + nom_us);
+    }
+  } else {
+    uint32_t edge = nom_us / 2;
+    while (n < cap && dt_us >= edge) {
+      ++n;
+      edge += nom_us;
+    }
+  }
+  return n;
 }
 
 // Rounds a float to the nearest int32 and saturates, for converting a config value once.

@@ -9,20 +9,6 @@
 namespace synhand {
 
 namespace {
-// Whole control periods in dt (1 on every normal tick), capped like the PID's catch-up.
-// Counted, not divided: a late tick covers a few periods, and a 16-bit division costs the AVR
-// ~200 cycles, on exactly the ticks that are already late.
-uint8_t periods(uint16_t dt_us, uint16_t nom_us) {
-  if (dt_us == nom_us) return 1;
-  uint8_t n = 0;
-  uint32_t edge = nom_us / 2;
-  while (n < Pid::kMaxCatchUpTicks && dt_us >= edge) {
-    ++n;
-    edge += nom_us;
-  }
-  return n;
-}
-
 inline int16_t clamp16(int16_t v, int16_t lo, int16_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 }  // namespace
 
@@ -177,7 +163,7 @@ int16_t Joint::current_ma() const { return pwm_ < 0 ? static_cast<int16_t>(-i_ab
 
 int16_t Joint::torque_estimate() const { return torque_.torque_for_current(current_ma()); }
 
-int16_t Joint::run_torque(uint16_t dt_us, int16_t regulate_ma) {
+int16_t Joint::run_torque(uint8_t periods, int16_t regulate_ma) {
   const int16_t tau = shaped_tau_;
   if (tau != target_tau_) flags_ |= JOINT_FLAG_TORQUE_SHAPED;
   const int8_t dir = tau > 0 ? 1 : (tau < 0 ? -1 : 0);
@@ -203,13 +189,13 @@ int16_t Joint::run_torque(uint16_t dt_us, int16_t regulate_ma) {
     dir_ = dir;
   }
   i_target_ma_ = dir > 0 ? i_t : static_cast<int16_t>(-i_t);
-  const int16_t mag = cur_pid_.update(i_t, i_abs_ma_, dt_us);
+  const int16_t mag = cur_pid_.update_periods(i_t, i_abs_ma_, periods);
   return dir > 0 ? mag : static_cast<int16_t>(-mag);
 }
 
-SYNHAND_FLATTEN int16_t Joint::update(const JointInput& in) {
+SYNHAND_FLATTEN SYNHAND_NOINLINE int16_t Joint::update(const JointInput& in) {
   uint8_t flags = 0;  // a local: one store at the end instead of a read-modify-write each
-  const uint8_t n = in.dt_us == dt_nom_us_ ? 1 : periods(in.dt_us, dt_nom_us_);
+  const uint8_t n = periods_in(in.dt_us, dt_nom_us_, Pid::kMaxCatchUpTicks);
 
   // ---- measure ----
   // (No velocity estimate here: nothing on the board uses one, the position PID filters its
@@ -241,10 +227,10 @@ SYNHAND_FLATTEN int16_t Joint::update(const JointInput& in) {
     // Inside the deadband the loop sees no error: the integrator keeps what holds the joint.
     const int32_t e = static_cast<int32_t>(target_pos_) - pos_;
     const int16_t sp = (e <= deadband_ && e >= -deadband_) ? pos_ : target_pos_;
-    out = pos_pid_.update(sp, pos_, in.dt_us);
+    out = pos_pid_.update_periods(sp, pos_, n);
   } else {
     flags_ = flags;
-    out = run_torque(in.dt_us, regulate);  // adds its own flags
+    out = run_torque(n, regulate);  // adds its own flags
     flags = flags_;
   }
   const int16_t asked = out;
@@ -273,7 +259,7 @@ SYNHAND_FLATTEN int16_t Joint::update(const JointInput& in) {
       if (static_cast<int16_t>(cap_q16_ >> 16) > applied) cap_q16_ = static_cast<int32_t>(applied) << 16;
     }
     int32_t step = static_cast<int32_t>(over) * fold_q16_;           // 16x16
-    if (n != 1) step *= n;
+    if (n != 1) step = mul_small(step, n);
     cap_q16_ = clamp32(cap_q16_ + step, 0, static_cast<int32_t>(pwm_limit_) << 16);
   }
   const int16_t cap = static_cast<int16_t>(cap_q16_ >> 16);

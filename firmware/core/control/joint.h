@@ -105,7 +105,7 @@ class Joint {
 
  private:
   int16_t measure_position(int32_t count) const;
-  int16_t run_torque(uint16_t dt_us, int16_t regulate_ma);
+  int16_t run_torque(uint8_t periods, int16_t regulate_ma);
 
   // Member order matters on the AVR: loads reach 63 bytes past the object's address in one
   // instruction, so the per-tick state comes first and the filter's ring last.

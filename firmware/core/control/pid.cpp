@@ -76,18 +76,8 @@ void Pid::track(int16_t applied) {
   out_ = static_cast<int16_t>(a);
 }
 
-int16_t Pid::update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
-  // Whole periods since the last update: 1 on every normal tick (the fast path).
-  uint8_t ticks = 1;
-  if (dt_us != dt_nom_us_) {
-    // Counted rather than divided (a late tick spans a few periods; a division costs ~200 cycles).
-    ticks = 0;
-    uint32_t edge = dt_nom_us_ / 2;
-    while (ticks < kMaxCatchUpTicks && dt_us >= edge) {
-      ++ticks;
-      edge += dt_nom_us_;
-    }
-  }
+int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks) {
+  // ticks: whole periods since the last update, 1 on every normal tick (the fast path).
 
   const int16_t e = error16(setpoint, measurement);
 
@@ -110,7 +100,7 @@ int16_t Pid::update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
   // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
   // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
   int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
-  if (ticks != 1) inc *= ticks;  // ticks <= 4 keeps |inc| <= 2^30
+  if (ticks != 1) inc = mul_small(inc, ticks);  // ticks <= 4 keeps |inc| <= 2^30
   const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
   integ_frac_ = static_cast<uint8_t>(frac);
   integ_q16_ += (inc >> 8) + (frac >> 8);  // |integ| <= 2^28, |inc >> 8| <= 2^22

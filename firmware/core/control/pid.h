@@ -23,6 +23,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "core/control/fixed_point.h"
+
 namespace synhand {
 
 struct PidGains {
@@ -50,7 +52,12 @@ class Pid {
   void preload(int16_t output, int16_t setpoint, int16_t measurement);
   // The output actually applied differed (clamped outside); make the integrator agree.
   void track(int16_t applied);
-  int16_t update(int16_t setpoint, int16_t measurement, uint16_t dt_us);
+  int16_t update(int16_t setpoint, int16_t measurement, uint16_t dt_us) {
+    return update_periods(setpoint, measurement, periods_in(dt_us, dt_nom_us_, kMaxCatchUpTicks));
+  }
+  // The same for a tick that covers `periods` whole periods (1 normally; periods_in() of its dt,
+  // which a caller with several loops counts once for all).
+  int16_t update_periods(int16_t setpoint, int16_t measurement, uint8_t periods);
 
   int16_t output() const { return out_; }
   int32_t integrator_q16() const { return integ_q16_; }
