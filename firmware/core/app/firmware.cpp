@@ -277,13 +277,10 @@ void Firmware::poll() {
     if (sched_.task_due(task_accel_) && accel_on_) sample_accel(now);
     if (sched_.task_due(task_journal_)) journal_due_ = true;
   }
-  // Commands one at a time where one fits before the next tick, and all that wait after two
-  // periods without, whatever the time left: none waits longer than that.
+  // Commands one at a time, where one fits before the next tick, and after two periods without
+  // whatever the time left: none waits longer than that.
   const uint32_t t = hal_.micros();  // after the tick, if one ran
-  if (static_cast<uint32_t>(t - last_link_poll_us_) >= 2u * sched_.period_us()) {
-    link_.poll(*this, t);
-    last_link_poll_us_ = t;
-  } else if (sched_.slack_us(t) >= kCommandSlackUs) {
+  if (sched_.slack_us(t) >= kCommandSlackUs || static_cast<uint32_t>(t - last_link_poll_us_) >= 2u * sched_.period_us()) {
     link_.poll(*this, t, 255, true);
     last_link_poll_us_ = t;
   }
