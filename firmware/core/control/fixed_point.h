@@ -12,10 +12,12 @@
 #define SYNHAND_ALWAYS_INLINE inline __attribute__((always_inline))
 #define SYNHAND_FLATTEN __attribute__((flatten))
 #define SYNHAND_NOINLINE __attribute__((noinline))
+#define SYNHAND_NO_LOOP_OPT __attribute__((optimize("no-tree-loop-optimize")))
 #else
 #define SYNHAND_ALWAYS_INLINE inline
 #define SYNHAND_FLATTEN
 #define SYNHAND_NOINLINE
+#define SYNHAND_NO_LOOP_OPT
 #endif
 
 namespace synhand {
