@@ -23,13 +23,16 @@ const uint16_t kHeartbeatTicks = proto::kHeartbeatPeriodMs * 1000u / kTickUs;
 const uint16_t kJournalTicks = 100;  // the journal decides at 10 Hz whether to record
 const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-current, thermal, driver
 const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
-// Between the ticks (Firmware::background): a piece of work begins only with this much time
-// left before the next tick. The longest piece, the COBS body of an accel_bulk frame (109
-// bytes), is about 1.6 k cycles on the board, with the interrupts that come meanwhile under
-// 2.2 k (140 µs); a telemetry frame's pieces are 0.4-1.0 k. A command (its frame checked, its
-// handler, its reply) takes up to about 4 k (250 µs), as does a journal record begun; a command
-// that does not fit waits, a period at most.
-const int32_t kPieceSlackUs = 150;
+// Between the ticks (Firmware::background): a piece of work begins only with time left before
+// the next tick for what it costs on the board, the interrupts that come meanwhile included
+// (tools/bench board): a piece of a frame's check (Link::kTxPieceBytes) or a telemetry frame's
+// derived fields about 0.5 k cycles, under 60 µs; a telemetry frame's COBS body 1.1 k, under
+// 120 µs; an accel_bulk frame's (109 bytes) 1.8 k, under 160 µs. A command (its frame checked,
+// its handler, its reply) takes up to about 4 k (250 µs), as does a journal record begun; a
+// command that does not fit waits, two periods at most.
+const int32_t kCheckPieceSlackUs = 60;
+const int32_t kTelemetryBodySlackUs = 120;
+const int32_t kAccelBodySlackUs = 160;
 const int32_t kCommandSlackUs = 300;
 
 // Fault bits of joint j (encoder, over-current, thermal, driver = bits 0..3 of its nibble), as a
@@ -384,18 +387,27 @@ void Firmware::background() {
   // The frames' pieces, most urgent first, each begun only when it ends before the next tick is
   // due (docs/firmware_control.md, "Between the ticks"): the tick waits for the piece in hand at
   // most, never for a whole frame.
-  while (sched_.slack_us(hal_.micros()) >= kPieceSlackUs) {
+  for (;;) {
+    const int32_t slack = sched_.slack_us(hal_.micros());
     if (link_.tx_pending()) {
+      if (slack < kCheckPieceSlackUs) return;
       link_.tx_step();
     } else if (accel_ready_) {
+      if (slack < kAccelBodySlackUs) return;
       start_accel();
-    } else if (telemetry_stage_ != TELEMETRY_IDLE) {
+    } else if (telemetry_stage_ == TELEMETRY_DERIVE) {
+      if (slack < kCheckPieceSlackUs) return;
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
-      if (telemetry_stage_ == TELEMETRY_DERIVE) derive_telemetry();
-      else start_telemetry();
+      derive_telemetry();
       hal_.trace(HAL_TRACE_TELEMETRY_END);
-    } else if (journal_due_ && sched_.slack_us(hal_.micros()) >= kCommandSlackUs) {
+    } else if (telemetry_stage_ == TELEMETRY_START) {
+      if (slack < kTelemetryBodySlackUs) return;
+      hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
+      start_telemetry();
+      hal_.trace(HAL_TRACE_TELEMETRY_END);
+    } else if (journal_due_) {
       // The journal's 10 Hz look at the positions (a record it starts costs a command's time).
+      if (slack < kCommandSlackUs) return;
       journal_due_ = false;
       int16_t pos[kJournalJoints];
       journal_positions(pos);
