@@ -308,8 +308,8 @@ def print_report(out: dict) -> None:
                     f"ISRs), {t['per_s']:.0f} ticks/s" if t.get("count") else "tick: no markers")
             tel = b["telemetry"]
             pc = b["telemetry_piece"]
-            tel_s = (f", telemetry frame {tel['mean']:.0f} / {tel['max']} ({tel['mean_excl']:.0f} / {tel['max_excl']} without "
-                     f"ISRs; its pieces at most {pc['max_excl']})" if tel.get("count") else "")
+            tel_s = (f", telemetry {tel['per_s']:.0f} frames/s, a frame {tel['mean']:.0f} / {tel['max']} ({tel['mean_excl']:.0f} / "
+                     f"{tel['max_excl']} without ISRs; its pieces at most {pc['max_excl']})" if tel.get("count") else "")
             print(f"  {r:8s} {tick}{tel_s}")
             print(f"           firmware-counted: {b['tick_overruns']} ticks ended after the next was due, "
                   f"{b['ticks_late']} started late, {b['ticks_skipped']} periods skipped")
