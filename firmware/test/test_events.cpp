@@ -2,6 +2,7 @@
 #include "doctest_include.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "core/storage/config_store.h"
 #include "core/storage/eeprom_layout.h"
@@ -169,4 +170,60 @@ TEST_CASE("a joint fault cuts every drive in the tick it latches: a faulted boar
     CHECK(b.hal.duty[j] == 0);
     CHECK(!b.hal.enabled[j]);
   }
+}
+
+TEST_CASE("the slow checks run for every joint: a stuck encoder latches within its fault time plus a round") {
+  // Two slots a joint (its I²t model, then its encoder check): each model runs every 2·n_dc ticks
+  // with that span, so a joint that is driven but never counts latches encoder_jN after the
+  // configured 300 ms, one round (8 ms on a 4-joint board) at most later.
+  const uint32_t fault_ms = static_cast<uint32_t>(proto::kDefaultEncoderFaultTime * 1000.0f + 0.5f);
+  for (uint8_t j = 0; j < 4; ++j) {
+    CAPTURE(j);
+    BoardBench b;
+    proto::SetMode m;
+    m.mask = static_cast<uint8_t>(1u << j);
+    m.mode = proto::MODE_POSITION;
+    b.send(m, 1);
+    proto::SetPosition p;
+    memset(&p, 0, sizeof p);
+    p.mask = static_cast<uint8_t>(1u << j);
+    p.target[j] = 5000;  // 0.5 rad away: full drive, and the encoder never moves
+    b.send(p, 2);
+    b.hal.cur_adc[j] = 20;  // ~0.2 A: a motor that does not turn draws more, so this one is "free"
+    b.run(1);
+    uint32_t ms = 0;
+    while (ms < 2 * fault_ms && !(b.fw.faults_latched() & proto::fault_encoder(j))) {
+      proto::Heartbeat hb;
+      hb.host_time_us = 0;
+      if (ms % 50 == 0) b.send(hb, 0);
+      b.run(1);
+      ++ms;
+    }
+    CHECK(ms >= fault_ms - 10);
+    CHECK(ms <= fault_ms + 2 * 4 + 10);
+  }
+}
+
+TEST_CASE("the I²t model integrates the joint's current at the rate of its slot: 2·n_dc periods a run") {
+  // A steady 1.5 A on joint 2 for 3 s, joints off: the board's heat equals a model stepped every
+  // millisecond with the same current, to within the rounding of the filtered current.
+  BoardBench b;
+  b.hal.cur_adc[2] = 154;  // 1504 mA (9.765625 mA a count)
+  b.run(3000);
+  ThermalModel ref;
+  ThermalConfig tc = thermal_config_defaults();
+  tc.i_cont_a = b.fw.config().thermal_i_cont[2];
+  tc.tau_s = b.fw.config().thermal_tau[2];
+  ref.configure(tc);
+  for (int t = 0; t < 3000; ++t) ref.update(b.fw.joint(2).current_abs_ma(), 1000);
+  // The board's own model, read through telemetry's heat percentage.
+  proto::SetTelemetry st;
+  st.rate_hz = 100;
+  b.send(st, 9);
+  const std::vector<Sent> out = b.run(30);
+  const std::vector<Sent> tel = BoardBench::only(out, proto::Telemetry::kId);
+  REQUIRE(!tel.empty());
+  const int pct = tel.back().as<proto::Telemetry>().thermal[2];
+  CHECK(pct > 10);  // heated at all
+  CHECK(std::abs(pct - static_cast<int>(ref.heat_percent())) <= 2);
 }

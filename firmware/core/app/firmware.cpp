@@ -349,19 +349,28 @@ void Firmware::tick(uint32_t now_us) {
     }
   }
   if (info_.n_dc) {
-    const uint8_t j = round_robin_;
-    if (++round_robin_ >= info_.n_dc) round_robin_ = 0;
+    // Two slots a joint, round robin: its over-current count and DIAG in both, its I²t model in
+    // the first and its encoder check in the second, so each model runs every 2·n_dc ticks
+    // (125 Hz on the fingers board: a 60 s thermal model and a 300 ms stall check need far less)
+    // and a tick runs one of them.
+    const uint8_t slot = round_robin_;
+    if (++round_robin_ >= 2u * info_.n_dc) round_robin_ = 0;
+    const uint8_t j = static_cast<uint8_t>(slot >> 1);
     const uint32_t f = kJointFaultNibble[j];  // encoder, over-current, thermal, driver: f << 0..3
     faults_.update(f << 1, overcurrent_ticks_[j] >= kOvercurrentUpdates);
     // The TB9051FTG holds DIAG low while disabled too: only an enabled driver's DIAG counts.
     if (enabled_ticks_[j] >= 2) faults_.update(f << 3, !hal_.motor_diag_ok(j));
     else faults_.release(f << 3);
-    const uint16_t span = static_cast<uint16_t>(dt * info_.n_dc);
-    thermal_[j].update(joints_[j].current_abs_ma(), span);
-    faults_.update(f << 2, thermal_[j].tripped());
-    const bool stuck = encoder_check_[j].update(joints_[j].pwm(), joints_[j].current_abs_ma(),
-                                                hal_.encoder_count(j), hal_.encoder_invalid(j), span);
-    faults_.update(f, stuck);
+    const uint32_t span32 = static_cast<uint32_t>(dt) * (2u * info_.n_dc);  // since the model's last run
+    const uint16_t span = span32 > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(span32);
+    if (!(slot & 1u)) {
+      thermal_[j].update(joints_[j].current_abs_ma(), span);
+      faults_.update(f << 2, thermal_[j].tripped());
+    } else {
+      const bool stuck = encoder_check_[j].update(joints_[j].pwm(), joints_[j].current_abs_ma(),
+                                                  hal_.encoder_count(j), hal_.encoder_invalid(j), span);
+      faults_.update(f, stuck);
+    }
   }
   check_faults(now_us);
 }

@@ -112,7 +112,7 @@ class Firmware {
   ServoMap servo_map_[proto::kMaxServos];
   float counts_per_rad_[proto::kMaxDcJoints];    // the scale the joints were last configured with
   uint8_t known_mask_;                           // DC joints whose position is known (homed/restored)
-  uint8_t round_robin_;                          // the joint whose slow checks run this tick
+  uint8_t round_robin_;                          // the slot of the slow checks this tick (2 a joint)
   uint8_t config_status_;
   bool safe_;
 

@@ -64,7 +64,7 @@ void Pid::preload(int16_t output, int16_t setpoint, int16_t measurement) {
   prev_meas_ = measurement;
   has_prev_ = true;
   d_q4_ = 0;
-  pd_q16_ = static_cast<int32_t>(clamp16(error16(setpoint, measurement), e_lim_p_)) * kp_q16_;
+  pd_q16_ = mul16x32(clamp16(error16(setpoint, measurement), e_lim_p_), kp_q16_);
   track(output);
 }
 

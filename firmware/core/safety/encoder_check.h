@@ -11,6 +11,8 @@
 #pragma once
 #include <stdint.h>
 
+#include "core/control/fixed_point.h"
+
 #include "core/generated/protocol.h"
 
 namespace synhand {
@@ -64,7 +66,8 @@ class EncoderCheck {
     const int16_t mag = pwm < 0 ? static_cast<int16_t>(-pwm) : pwm;
     // The multiply only when the drive is strong enough to matter.
     const bool should_turn =
-        mag >= pwm_thr_ && current_abs_ma < static_cast<int32_t>((static_cast<uint32_t>(mag) * free_q16_) >> 16);
+        mag >= pwm_thr_ &&
+        current_abs_ma < static_cast<int32_t>(static_cast<uint32_t>(mulu16x32(static_cast<uint16_t>(mag), static_cast<int32_t>(free_q16_))) >> 16);
     if (count != last_count_ || !should_turn) {
       timer_us_ = 0;
       last_count_ = count;

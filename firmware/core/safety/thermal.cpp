@@ -62,13 +62,13 @@ void ThermalModel::update(int16_t current_abs_ma, uint16_t dt_us) {
   uint16_t i = static_cast<uint16_t>(current_abs_ma < 0 ? -current_abs_ma : current_abs_ma);
   if (i > 12000) i = 12000;  // the ADC ends at 9990 mA; keeps i·inv within 32 bits for I_cont >= 50 mA
   // Taken as a 16-bit value (the high half of the product) so r² is a 16x16 multiply.
-  uint16_t r = static_cast<uint16_t>((static_cast<uint32_t>(i) * inv_icont_q24_ + 0x8000ul) >> 16);
+  uint16_t r = static_cast<uint16_t>((static_cast<uint32_t>(mulu16x32(i, static_cast<int32_t>(inv_icont_q24_))) + 0x8000ul) >> 16);
   if (r > kRMaxQ8) r = kRMaxQ8;
   // (r² − 1)·256, rounded; −256..21870
   const int16_t d_q8 = static_cast<int16_t>((static_cast<int32_t>(static_cast<uint32_t>(r) * r) - 65536L + 128) >> 8);
   // ·dt: I_cont²·µs·256. Its low 16 bits carry into frac_, the rest is heat in I_cont²·256 µs:
   // exact accumulation with byte-aligned shifts only.
-  const int32_t a = static_cast<int32_t>(d_q8) * dt_us;
+  const int32_t a = mul16x32(d_q8, dt_us);  // |d_q8|·65535 < 2^31
   const uint32_t f = static_cast<uint32_t>(frac_) + static_cast<uint16_t>(a);
   frac_ = static_cast<uint16_t>(f);
   int32_t h = heat_ + (a >> 16) + static_cast<int32_t>(f >> 16);
