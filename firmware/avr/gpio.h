@@ -26,6 +26,10 @@ inline void gpio_write(const GpioPin& p, bool high) {
     else p.pin[2] &= static_cast<uint8_t>(~p.mask);
   }
 }
+// Flips an output: a 1 written to PINx toggles PORTx's bit (ATmega2560 datasheet 13.2.2), one
+// store that touches no other pin, so no read-modify-write and no lock. For a caller that knows
+// the pin's level.
+inline void gpio_toggle(const GpioPin& p) { *p.pin = p.mask; }
 inline void gpio_make_input_pullup(const GpioPin& p) {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     p.pin[1] &= static_cast<uint8_t>(~p.mask);

@@ -82,10 +82,10 @@ void motor_set_duty(uint8_t ch, int16_t duty) {
   uint16_t mag = static_cast<uint16_t>(reverse ? -duty : duty);
   if (mag > kDutyMax) mag = kDutyMax;
   const uint16_t ocr = static_cast<uint16_t>((mag * kDutyToOcrQ16 + 0x8000u) >> 16);
-  // DIR is written when it changes only: a write is a locked read-modify-write of its port.
+  // DIR is written when it changes only.
   const uint8_t bit = static_cast<uint8_t>(1u << ch);
   if (reverse != ((dir_high & bit) != 0)) {
-    gpio_write(d.dir, reverse);
+    gpio_toggle(d.dir);  // its level is dir_high's bit: a toggle sets it
     dir_high = static_cast<uint8_t>(dir_high ^ bit);
   }
   // No ISR touches the timers, so the 16-bit compare write needs no lock.
