@@ -45,6 +45,15 @@ proto::Telemetry some_telemetry() {
   return t;
 }
 
+// A link on a FakeHal and a telemetry frame to send.
+struct Sender {
+  FakeHal hal;
+  Link link{hal};
+  Link::Framed<proto::Telemetry> frame;
+  uint16_t seq = 0;
+  Sender() { frame.m = some_telemetry(); }
+};
+
 }  // namespace
 
 TEST_CASE("crc32_update in two steps split anywhere is crc32 (the published check value)") {
@@ -56,19 +65,15 @@ TEST_CASE("crc32_update in two steps split anywhere is crc32 (the published chec
   }
 }
 
-TEST_CASE("a stream frame sent in pieces is byte for byte the frame sent whole, queued with its last piece") {
-  FakeHal hal;
-  Link link(hal);
-  Link::Framed<proto::Telemetry> f;
-  f.m = some_telemetry();
-  uint16_t seq = 41;
-  REQUIRE(link.start_stream_framed(f, seq));
+TEST_CASE_FIXTURE(Sender, "a stream frame sent in pieces is byte for byte the frame sent whole, queued with its last piece") {
+  seq = 41;
+  REQUIRE(link.start_stream_framed(frame, seq));
   CHECK(seq == 42);
   CHECK(link.tx_pending());
   CHECK(hal.tx.empty());  // nothing on the wire before the check is known
 
   uint8_t payload[proto::Telemetry::kLen];
-  f.m.pack(payload);
+  frame.m.pack(payload);
   uint8_t whole[proto::kMaxWireFrame];
   const uint8_t n = frame_encode(whole, proto::Telemetry::kId, 41, payload, proto::Telemetry::kLen);
   const uint8_t body = static_cast<uint8_t>(n - proto::kCheckLen - 1);
@@ -88,13 +93,9 @@ TEST_CASE("a stream frame sent in pieces is byte for byte the frame sent whole, 
   CHECK(hal.tx.size() == n);
 }
 
-TEST_CASE("a reply sent while a frame is in pieces goes out behind the whole frame, never inside it") {
-  FakeHal hal;
-  Link link(hal);
-  Link::Framed<proto::Telemetry> f;
-  f.m = some_telemetry();
-  uint16_t seq = 7;
-  REQUIRE(link.start_stream_framed(f, seq));
+TEST_CASE_FIXTURE(Sender, "a reply sent while a frame is in pieces goes out behind the whole frame, never inside it") {
+  seq = 7;
+  REQUIRE(link.start_stream_framed(frame, seq));
   link.tx_step();
   REQUIRE(link.tx_pending());
   link.send_ack(300, proto::SetMode::kId, proto::BOARDSTATE_RUNNING);
@@ -110,15 +111,10 @@ TEST_CASE("a reply sent while a frame is in pieces goes out behind the whole fra
   CHECK(got[1].seq == 300);
 }
 
-TEST_CASE("the next stream frame completes the one in pieces first") {
-  FakeHal hal;
-  Link link(hal);
-  Link::Framed<proto::Telemetry> f;
-  f.m = some_telemetry();
-  uint16_t seq = 0;
-  REQUIRE(link.start_stream_framed(f, seq));
-  f.m.board_time_us = 99;
-  REQUIRE(link.start_stream_framed(f, seq));
+TEST_CASE_FIXTURE(Sender, "the next stream frame completes the one in pieces first") {
+  REQUIRE(link.start_stream_framed(frame, seq));
+  frame.m.board_time_us = 99;
+  REQUIRE(link.start_stream_framed(frame, seq));
   link.tx_finish();
   const std::vector<test::Sent> got = decode_all(hal.tx);
   REQUIRE(got.size() == 2);
@@ -127,14 +123,9 @@ TEST_CASE("the next stream frame completes the one in pieces first") {
   CHECK(got[1].seq == 1);
 }
 
-TEST_CASE("without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {
-  FakeHal hal;
-  Link link(hal);
-  Link::Framed<proto::Telemetry> f;
-  f.m = some_telemetry();
-  uint16_t seq = 0;
+TEST_CASE_FIXTURE(Sender, "without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {
   hal.tx_room = 60;  // less than the frame (65 bytes) and the reply reserve
-  CHECK_FALSE(link.start_stream_framed(f, seq));
+  CHECK_FALSE(link.start_stream_framed(frame, seq));
   CHECK_FALSE(link.tx_pending());
   CHECK(hal.tx.empty());
   CHECK(link.stats().tx_dropped == 1);

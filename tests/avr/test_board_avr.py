@@ -142,16 +142,21 @@ def test_closing_the_port_leaves_the_board_running_for_the_next_client(simavr_ur
         assert b.info.reset_cause == "external"
 
 
-def test_marker_build_reports_cycle_statistics(simavr_url, simavr_hand):
+def _thumb_at_500hz_telemetry(simavr_url, simavr_hand, seconds: float) -> dict:
+    """The marker image's statistics of the thumb board over `seconds` of 500 Hz telemetry."""
     url = simavr_url("thumb", markers=1)
     with Board(url) as b:
         hand = simavr_hand(url)
         hand.stats_reset()
         b.set_telemetry(500)
-        time.sleep(1.0)
+        time.sleep(seconds)
         st = hand.stats()
         b.set_telemetry(0)
-    th = st["boards"]["thumb"]
+    return st["boards"]["thumb"]
+
+
+def test_marker_build_reports_cycle_statistics(simavr_url, simavr_hand):
+    th = _thumb_at_500hz_telemetry(simavr_url, simavr_hand, 1.0)
     spans = th["markers"]["spans"]
     sim_s = th["markers"]["elapsed_cycles"] / 16e6
     assert spans["tick"]["count"] == pytest.approx(1000 * sim_s, rel=0.05)
@@ -169,15 +174,7 @@ def test_isr_time_counts_from_the_vector_to_its_reti(simavr_url, simavr_hand):
     # What the spans' "excl" figures subtract: every interrupt's whole cost, the response and the
     # vector's jump, the prologue before its marker and the epilogue and reti after it, not only
     # the marked middle (which left ~25 cycles an interrupt in the tick's own count).
-    url = simavr_url("thumb", markers=1)
-    with Board(url) as b:
-        hand = simavr_hand(url)
-        hand.stats_reset()
-        b.set_telemetry(500)
-        time.sleep(0.5)
-        st = hand.stats()
-        b.set_telemetry(0)
-    m = st["boards"]["thumb"]["markers"]
+    m = _thumb_at_500hz_telemetry(simavr_url, simavr_hand, 0.5)["markers"]
     isr = [m["spans"][k] for k in ("uart_rx", "uart_tx", "encoder", "adc")]
     n = sum(s["count"] for s in isr)
     marked = sum(s.get("total", 0) for s in isr)
