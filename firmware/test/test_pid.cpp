@@ -160,13 +160,17 @@ TEST_CASE("pid: magnitude loop with out_min = 0 never goes negative") {
 
 TEST_CASE("pid: the periods of a tick are its dt rounded to whole periods, capped; catch-up by additions") {
   // periods_in against the division it replaces: round(dt / nom), at most the cap.
+  // (One assertion for the whole sweep: a passing run with --success prints every assertion.)
+  uint32_t wrong = 0, first_wrong_dt = 0;
   for (uint16_t nom : {1000u, 500u, 14000u, 20000u}) {
     for (uint32_t dt = 0; dt <= 65535u; dt += (dt < 10u * nom ? 1u : 97u)) {
       const uint32_t want = (dt + nom / 2) / nom;
       const uint8_t got = periods_in(static_cast<uint16_t>(dt), nom, Pid::kMaxCatchUpTicks);
-      REQUIRE(got == (want > Pid::kMaxCatchUpTicks ? Pid::kMaxCatchUpTicks : want));
+      if (got != (want > Pid::kMaxCatchUpTicks ? Pid::kMaxCatchUpTicks : want) && !wrong++) first_wrong_dt = dt;
     }
   }
+  CAPTURE(first_wrong_dt);
+  CHECK(wrong == 0);
   for (int32_t v : {0L, 1L, -1L, 123456789L, -268435456L, 268435455L}) {
     for (uint8_t n = 0; n <= 4; ++n) CHECK(mul_small(v, n) == v * n);
   }
