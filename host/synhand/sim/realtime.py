@@ -89,9 +89,24 @@ class RealtimeSim:
 
     def write(self, role: str, data: bytes) -> None:
         with self.lock:
+            # What the port's pipe holds was written before these bytes (by the heartbeat process,
+            # say): it goes onto the line first, so the board hears the host's bytes in the order
+            # they were sent (a heartbeat sent just before a goodbye must not arrive after it).
+            self._drain_lines(role)
             if time.monotonic() < self._boot_until[role]:
                 return  # the bootloader ignores what is not an upload
             self.sim.write(role, data)
+
+    def _drain_lines(self, role: str) -> None:
+        """The bytes waiting in the role's sim:// pipes onto its receive line (with the lock held)."""
+        for fd in self._line_fds[role]:
+            try:
+                incoming = os.read(fd, 4096)
+            except (BlockingIOError, OSError):
+                continue
+            # whole frames: the writer writes one at a time, below PIPE_BUF
+            if incoming and not self._boot_until[role] and not self.is_gone(role):
+                self.sim.write(role, incoming)
 
     def take(self, role: str, size: int, timeout: float | None) -> bytes:
         deadline = None if timeout is None else time.monotonic() + timeout
@@ -239,15 +254,8 @@ class RealtimeSim:
                                     self._boot_until[role] = now + boot_ms / 1000.0
                     if incoming and not self._boot_until[role]:
                         self.sim.write(role, incoming)
-                for role, fds in self._line_fds.items():
-                    for fd in fds:
-                        try:
-                            incoming = os.read(fd, 4096)
-                        except (BlockingIOError, OSError):
-                            continue
-                        # whole frames: the writer writes one at a time, below PIPE_BUF
-                        if incoming and not self._boot_until[role] and not self.is_gone(role):
-                            self.sim.write(role, incoming)
+                for role in self._line_fds:
+                    self._drain_lines(role)
                 if dt_us > 0:
                     self.sim.step_us(dt_us)
                 got = False
