@@ -48,13 +48,13 @@ void motors_begin() {
   EICRA = _BV(ISC30) | _BV(ISC20) | _BV(ISC10) | _BV(ISC00);
   EICRB = _BV(ISC70) | _BV(ISC60) | _BV(ISC50) | _BV(ISC40);
   EIFR = 0xFF;
+  dir_high = 0;  // every DIR pin driven low below
   for (uint8_t ch = 0; ch < SHIELD_DRIVER_CHANNELS; ++ch) {
     const Driver& d = kDrivers[ch];
     gpio_write(d.en, false);
     gpio_make_output(d.en);
     gpio_write(d.dir, false);
     gpio_make_output(d.dir);
-    dir_high = 0;
     gpio_write(d.pwm, false);
     gpio_make_output(d.pwm);
     gpio_make_input_pullup(d.diag);

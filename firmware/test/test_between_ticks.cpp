@@ -222,3 +222,32 @@ TEST_CASE("a command waits for time before the next tick, two periods at most") 
   CHECK(answered);
   CHECK(waited_us <= 2000);
 }
+
+TEST_CASE("an accel batch that finds no time between the ticks goes out before its next sample, whole") {
+  test::BoardBench b(proto::ROLE_THUMB, 3, 4);
+  proto::SetAccelStream on;
+  on.on = 1;
+  b.send(on, 1);
+  b.run(40);  // batches flowing
+  // From now on every pass is busy up to 100 µs before the next tick: no piece starts between
+  // the ticks, yet no sample is lost: each full batch goes out when its next sample comes.
+  std::vector<test::Sent> got;
+  for (int k = 0; k < 60; ++k) {
+    const uint32_t t = b.fw.scheduler().next_due_us();
+    b.hal.now = t;
+    b.hal.clock_script = {t, t + 300, t + 600, t + 900};
+    for (const test::Sent& s : b.pass())
+      if (s.id == proto::AccelBulk::kId) got.push_back(s);
+  }
+  REQUIRE(got.size() >= 3);  // 8 samples at 500 Hz: one batch every 16 ms
+  for (size_t i = 0; i < got.size(); ++i) {
+    const proto::AccelBulk a = got[i].as<proto::AccelBulk>();
+    CHECK(a.count == proto::kAccelSamplesPerFrame);
+    CHECK(a.overflow == 0);
+    if (i) {
+      const proto::AccelBulk prev = got[i - 1].as<proto::AccelBulk>();
+      CHECK(static_cast<uint16_t>(got[i].seq - got[i - 1].seq) == 1);  // none skipped
+      CHECK(a.t0_us - prev.t0_us == static_cast<uint32_t>(proto::kAccelSamplesPerFrame) * a.dt_us);  // no sample lost
+    }
+  }
+}

@@ -52,23 +52,24 @@ void Link::send_nack(uint16_t seq, uint8_t msg, uint8_t error, uint8_t detail) {
   send_reply(seq, n);
 }
 
+uint8_t* Link::claim(uint8_t len, uint16_t reserve) {
+  const uint16_t most = frame_max_wire(len);
+  return hal_.serial_tx_free() >= most + reserve ? hal_.serial_tx_claim(most) : nullptr;
+}
+
 bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply) {
   tx_finish();  // a frame in pieces goes out first, whole
   const uint16_t reserve = is_reply ? 0 : kReplyReserve;
-  const uint16_t room = hal_.serial_tx_free();
   // Where the longest frame of this length fits with the reserve behind it, the frame is
   // encoded and checked straight into the transmit buffer (no copy); the exact length decides
   // only when it is close.
-  const uint16_t most = frame_max_wire(len);
-  if (room >= most + reserve) {
-    if (uint8_t* out = hal_.serial_tx_claim(most)) {
-      hal_.serial_tx_commit(frame_encode_raw(out, id, seq, raw, len));
-      return true;
-    }
+  if (uint8_t* out = claim(len, reserve)) {
+    hal_.serial_tx_commit(frame_encode_raw(out, id, seq, raw, len));
+    return true;
   }
   uint8_t wire[proto::kMaxWireFrame];
   const uint8_t n = frame_encode_raw(wire, id, seq, raw, len);
-  if (room < static_cast<uint16_t>(n + reserve)) {
+  if (hal_.serial_tx_free() < static_cast<uint16_t>(n + reserve)) {
     ++stats_.tx_dropped;
     return false;
   }
@@ -78,16 +79,13 @@ bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_rep
 
 bool Link::start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace) {
   tx_finish();
-  const uint16_t most = frame_max_wire(len);
-  if (hal_.serial_tx_free() >= most + kReplyReserve) {
-    if (uint8_t* out = hal_.serial_tx_claim(most)) {
-      job_body_ = static_cast<uint8_t>(frame_encode_body(out, id, seq, raw, len));
-      job_out_ = out;
-      job_crc_ = 0xFFFFFFFFul;
-      job_done_ = 0;
-      job_trace_ = trace;
-      return true;
-    }
+  if (uint8_t* out = claim(len, kReplyReserve)) {
+    job_body_ = static_cast<uint8_t>(frame_encode_body(out, id, seq, raw, len));
+    job_out_ = out;
+    job_crc_ = 0xFFFFFFFFul;
+    job_done_ = 0;
+    job_trace_ = trace;
+    return true;
   }
   const bool sent = send(id, seq, raw, len, false);  // no room to claim: whole, or dropped and counted
   if (trace) hal_.trace(HAL_TRACE_STREAM_FRAME_DONE);

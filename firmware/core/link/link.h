@@ -99,13 +99,8 @@ class Link {
   static constexpr bool wire_layout() {
     return sizeof(Framed<M>) == proto::kHeaderLen + M::kLen && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
   }
-  template <class M>
-  bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
-    if (wire_layout<M>()) return send(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, false);
-    return send_stream(f.m, counter);
-  }
 
-  // The same frame in pieces, so that a long stream frame never holds up the control tick: the
+  // A stream frame sent in pieces, so that a long one never holds up the control tick: the
   // header and the COBS body go into the transmit buffer now, and tx_step() computes the check
   // a piece at a time and queues the frame with the last one. The caller steps it between ticks
   // while tx_pending(); any other frame sent meanwhile (a reply, an event, the next stream
@@ -182,6 +177,9 @@ class Link {
   // raw: the packed payload at raw + kHeaderLen, with room for the header and the CRC around it.
   bool send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply);
   bool start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace);
+  // Room in the transmit buffer for the longest frame of len payload bytes, in place, with
+  // `reserve` bytes free behind it; nullptr when there is not, or the HAL has no such room.
+  uint8_t* claim(uint8_t len, uint16_t reserve);
 
   Hal& hal_;
   FrameDecoder rx_;
