@@ -15,11 +15,17 @@ uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payl
   return frame_encode_raw(out, id, seq, raw, len);
 }
 
-uint16_t frame_encode_body(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
+namespace {
+void put_header(uint8_t* raw, uint8_t id, uint16_t seq) {
   raw[0] = proto::kProtocolVersion;
   raw[1] = id;
   raw[2] = static_cast<uint8_t>(seq);
   raw[3] = static_cast<uint8_t>(seq >> 8);
+}
+}  // namespace
+
+uint16_t frame_encode_body(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
+  put_header(raw, id, seq);
   return cobs_encode(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out);
 }
 
@@ -31,9 +37,12 @@ uint8_t frame_close(uint8_t* out, uint16_t body, uint32_t crc) {
 
 uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
   if (len > proto::kMaxPayload) return 0;
-  // Two passes: COBS, then the CRC over its output (the bytes the wire carries).
-  const uint16_t enc = frame_encode_body(out, id, seq, raw, len);
-  return frame_close(out, enc, crc32(out, enc));
+  static_assert(proto::kMaxRawFrame < 254, "a frame is one COBS run long at most (cobs_encode_crc32's one pass)");
+  // One pass: COBS, and the CRC over its output (the bytes the wire carries) as it is written.
+  put_header(raw, id, seq);
+  uint32_t c = 0xFFFFFFFFul;
+  const uint16_t enc = cobs_encode_crc32(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out, &c);
+  return frame_close(out, enc, ~c);
 }
 
 FrameDecoder::Result FrameDecoder::push(uint8_t byte) {

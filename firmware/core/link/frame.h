@@ -41,6 +41,47 @@ inline uint16_t frame_max_wire(uint8_t len) {
 // loop on the AVR, ~240 cycles for the five groups).
 inline void frame_put_check(uint8_t* out, uint32_t crc) {
   static_assert(proto::kCheckLen == 5, "five groups of 7 bits hold the CRC-32");
+#if defined(__AVR__)
+  // The same groups by byte moves and single-bit shifts through the carry, 33 cycles, where
+  // GCC 5 promoted each group's shifts to 16 bits (about 110).
+  uint8_t t, u;
+  __asm__ __volatile__(
+      "mov  %[t], %A[c]\n\t"
+      "ori  %[t], 0x80\n\t"
+      "st   Z+, %[t]\n\t"                 // bits 0..6
+      "mov  %[t], %A[c]\n\t"
+      "mov  %[u], %B[c]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "ori  %[u], 0x80\n\t"
+      "st   Z+, %[u]\n\t"                 // 7..13
+      "mov  %[t], %B[c]\n\t"
+      "mov  %[u], %C[c]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "ori  %[u], 0x80\n\t"
+      "st   Z+, %[u]\n\t"                 // 14..20
+      "mov  %[t], %C[c]\n\t"
+      "mov  %[u], %D[c]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "lsl  %[t]\n\t"
+      "rol  %[u]\n\t"
+      "ori  %[u], 0x80\n\t"
+      "st   Z+, %[u]\n\t"                 // 21..27
+      "mov  %[t], %D[c]\n\t"
+      "swap %[t]\n\t"
+      "andi %[t], 0x0F\n\t"
+      "ori  %[t], 0x80\n\t"
+      "st   Z, %[t]\n\t"                  // 28..31
+      : [t] "=&d"(t), [u] "=&d"(u), "+z"(out)
+      : [c] "r"(crc)
+      : "memory");
+#else
   const uint8_t b0 = static_cast<uint8_t>(crc), b1 = static_cast<uint8_t>(crc >> 8);
   const uint8_t b2 = static_cast<uint8_t>(crc >> 16), b3 = static_cast<uint8_t>(crc >> 24);
   out[0] = static_cast<uint8_t>(0x80u | (b0 & 0x7Fu));                      // bits 0..6
@@ -48,6 +89,7 @@ inline void frame_put_check(uint8_t* out, uint32_t crc) {
   out[2] = static_cast<uint8_t>(0x80u | ((b1 >> 6) | (b2 << 2)));           // 14..20
   out[3] = static_cast<uint8_t>(0x80u | ((b2 >> 5) | (b3 << 3)));           // 21..27
   out[4] = static_cast<uint8_t>(0x80u | (b3 >> 4));                         // 28..31
+#endif
 }
 
 class FrameDecoder {

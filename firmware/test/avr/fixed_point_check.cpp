@@ -1,7 +1,7 @@
 // fixed_point_check.cpp — the AVR-only inline assembly of core/control/fixed_point.h checked on
 // the chip (under simavr) against the compiler's own 64-bit product: edge values, every 16-bit
 // a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
-// USART0, then sleeps. Built and run by tests/avr/test_fixed_point_avr.py.
+// USART0, then sleeps. Built and run by tests/avr/test_asm_on_chip_avr.py.
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
