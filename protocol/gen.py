@@ -251,7 +251,7 @@ VECTORS = [
                                         "n_dc": 3, "n_servo": 1, "has_accel": 1, "board_time_us": 1000000}),
     ("telemetry", "telemetry", 300, {"board_time_us": 5000000, "state": 0, "faults": 0, "modes": 0b10101001,
                                      "position": [100, -200, 300, -400, 0, 1000, 0, 0],
-                                     "current": [150, -20, 0, 1600], "torque": [120, 0, -30, 285],
+                                     "current": [150, -20, 0, 1600],
                                      "pwm": [1000, -1000, 0, 5], "thermal": [0, 10, 100, 255]}),
     ("accel_bulk_full", "accel_bulk", 2, {"t0_us": 4000000, "dt_us": 2000, "overflow": 3, "count": 8,
                                           "samples": [((i * 37) % 2001) - 1000 for i in range(48)]}),
@@ -263,6 +263,9 @@ def make_vectors(spec: dict) -> list[dict]:
     out = []
     for name, mname, seq, values in VECTORS:
         msg = spec["messages"][mname]
+        unknown = set(values) - {f[0] for f in msg["fields"]}
+        if unknown:
+            sys.exit(f"gen.py: vector {name}: {mname} has no field(s) {', '.join(sorted(unknown))}")
         wire = ref_frame(spec, msg, seq, values)
         payload = ref_pack(msg, values)
         out.append({"name": name, "message": mname, "id": msg["id"], "seq": seq, "fields": values,

@@ -38,7 +38,6 @@ proto::Telemetry some_telemetry() {
   for (uint8_t i = 0; i < 8; ++i) t.position[i] = static_cast<int16_t>(i * 1000 - 3000);
   for (uint8_t i = 0; i < 4; ++i) {
     t.current[i] = static_cast<int16_t>(i * 250);
-    t.torque[i] = static_cast<int16_t>(-i * 77);
     t.pwm[i] = static_cast<int16_t>(i * 300 - 450);
     t.thermal[i] = static_cast<uint8_t>(i * 30);
   }
@@ -124,7 +123,7 @@ TEST_CASE_FIXTURE(Sender, "the next stream frame completes the one in pieces fir
 }
 
 TEST_CASE_FIXTURE(Sender, "without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {
-  hal.tx_room = 60;  // less than the frame (65 bytes) and the reply reserve
+  hal.tx_room = 60;  // less than the frame (57 bytes) and the reply reserve
   CHECK_FALSE(link.start_stream_framed(frame, seq));
   CHECK_FALSE(link.tx_pending());
   CHECK(hal.tx.empty());

@@ -25,13 +25,13 @@ const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-curren
 const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
 // Between the ticks (Firmware::background): a piece of work begins only with time left before
 // the next tick for what it costs on the board, the interrupts that come meanwhile included
-// (tools/bench board): a piece of a frame's check (Link::kTxPieceBytes) or a telemetry frame's
-// derived fields about 0.5 k cycles, under 60 µs; a telemetry frame's COBS body 1.1 k, under
-// 120 µs; an accel_bulk frame's (109 bytes) 1.8 k, under 160 µs. A command (its frame checked,
-// its handler, its reply) takes up to about 4 k (250 µs), as does a journal record begun; a
-// command that does not fit waits, two periods at most.
+// (tools/bench board): a piece of an accel frame's check (Link::kTxPieceBytes) about 0.5 k
+// cycles, under 60 µs; a telemetry frame (its heat, COBS body and check in one pass) 2.6 k,
+// under 220 µs; an accel_bulk frame's body (109 bytes) 1.8 k, under 160 µs. A command (its frame
+// checked, its handler, its reply) takes up to about 4 k (250 µs), as does a journal record
+// begun; a command that does not fit waits, two periods at most.
 const int32_t kCheckPieceSlackUs = 60;
-const int32_t kTelemetryBodySlackUs = 120;
+const int32_t kTelemetryFrameSlackUs = 220;
 const int32_t kAccelBodySlackUs = 160;
 const int32_t kCommandSlackUs = 300;
 
@@ -404,16 +404,12 @@ void Firmware::background() {
     } else if (accel_ready_) {
       if (slack < kAccelBodySlackUs) return;
       start_accel();
-    } else if (telemetry_stage_ == TELEMETRY_DERIVE) {
-      if (slack < kCheckPieceSlackUs) return;
+    } else if (telemetry_stage_ == TELEMETRY_READY) {
+      if (slack < kTelemetryFrameSlackUs) return;
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
-      derive_telemetry();
+      send_telemetry();
       hal_.trace(HAL_TRACE_TELEMETRY_END);
-    } else if (telemetry_stage_ == TELEMETRY_START) {
-      if (slack < kTelemetryBodySlackUs) return;
-      hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
-      start_telemetry();
-      hal_.trace(HAL_TRACE_TELEMETRY_END);
+      hal_.trace(HAL_TRACE_STREAM_FRAME_DONE);
     } else if (journal_due_) {
       // The journal's 10 Hz look at the positions (a record it starts costs a command's time).
       if (slack < kCommandSlackUs) return;
@@ -428,53 +424,45 @@ void Firmware::background() {
 }
 
 void Firmware::snapshot_telemetry(uint32_t now_us) {
-  // What the tick left, copied at its end: the fields that cost arithmetic (the torque
-  // estimate, the heat percentage) follow in a piece of their own. Every field written once (no
-  // memset of the whole frame first), the modes gathered with a constant shift (joints taken
-  // from the last), straight into the frame (Link::Framed).
+  // What the tick left, copied at its end: the heat percentage, which costs arithmetic, follows
+  // with the frame between the ticks. Every field written once (no memset of the whole frame
+  // first), straight into the frame (Link::Framed).
   if (telemetry_stage_ != TELEMETRY_IDLE) ++telemetry_seq_;  // the one not sent: a gap the host sees
   proto::Telemetry& t = telemetry_.m;
   t.board_time_us = now_us;
   t.state = state();
   t.faults = faults_.latched();
+  // The joints in order through pointers (an index into joints_ is a multiply by its size), the
+  // modes shifted in from the top.
   uint8_t modes = 0;
-  for (int8_t j = proto::kMaxDcJoints - 1; j >= 0; --j) {
-    if (j >= info_.n_dc) {
-      t.position[j] = t.current[j] = t.pwm[j] = 0;
-      modes = static_cast<uint8_t>(modes << 2);
-      continue;
+  const Joint* jt = joints_;
+  int16_t* pos = t.position;
+  int16_t* cur = t.current;
+  int16_t* pwm = t.pwm;
+  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j, ++jt) {
+    modes = static_cast<uint8_t>(modes >> 2);
+    if (j < info_.n_dc) {
+      modes = static_cast<uint8_t>(modes | (jt->mode() << 6));
+      *pos++ = jt->position();
+      *cur++ = jt->current_ma();
+      *pwm++ = jt->pwm();
+    } else {
+      *pos++ = *cur++ = *pwm++ = 0;
     }
-    const Joint& jt = joints_[j];
-    modes = static_cast<uint8_t>((modes << 2) | (jt.mode() & 3u));
-    t.position[j] = jt.position();
-    t.current[j] = jt.current_ma();
-    t.pwm[j] = jt.pwm();
   }
   t.modes = modes;
   for (uint8_t s = 0; s < proto::kMaxServos; ++s)
     t.position[proto::kMaxDcJoints + s] = s < info_.n_servo ? servo_target_[s] : 0;
-  telemetry_stage_ = TELEMETRY_DERIVE;
+  telemetry_stage_ = TELEMETRY_READY;
 }
 
-void Firmware::derive_telemetry() {
-  // The torque estimate from the snapshot's current (inverse eq 5.5), the heat as it stands.
+void Firmware::send_telemetry() {
+  // The heat as it stands, then the frame whole: its COBS body and its check in one pass
+  // (cobs_encode_crc32), straight into the transmit buffer.
   proto::Telemetry& t = telemetry_.m;
-  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) {
-    if (j < info_.n_dc) {
-      t.torque[j] = joints_[j].torque_model().torque_for_current(t.current[j]);
-      t.thermal[j] = thermal_[j].heat_percent();
-    } else {
-      t.torque[j] = 0;
-      t.thermal[j] = 0;
-    }
-  }
-  telemetry_stage_ = TELEMETRY_START;
-}
-
-void Firmware::start_telemetry() {
-  // The frame's body into the transmit buffer; its check follows in pieces (Link::tx_step).
+  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) t.thermal[j] = j < info_.n_dc ? thermal_[j].heat_percent() : 0;
   telemetry_stage_ = TELEMETRY_IDLE;
-  link_.start_stream_framed(telemetry_, telemetry_seq_, HAL_TRACE_TELEMETRY_BEGIN);
+  link_.send_stream_framed(telemetry_, telemetry_seq_);
 }
 
 void Firmware::start_accel() {

@@ -83,8 +83,7 @@ class Firmware {
   void all_joints_off();
   void background();
   void snapshot_telemetry(uint32_t now_us);
-  void derive_telemetry();
-  void start_telemetry();
+  void send_telemetry();
   void start_accel();
   void sample_accel(uint32_t now_us);
   void send_event(uint8_t code, uint32_t arg, uint32_t now_us);
@@ -120,9 +119,9 @@ class Firmware {
   uint8_t task_telemetry_, task_heartbeat_, task_journal_, task_accel_;
   uint16_t telemetry_hz_;
 
-  // The telemetry frame's message, behind room for its header (Link::start_stream_framed), and
-  // how far it has come: snapshot taken at a tick, derived fields, body sent (idle).
-  enum TelemetryStage : uint8_t { TELEMETRY_IDLE = 0, TELEMETRY_DERIVE, TELEMETRY_START };
+  // The telemetry frame's message, behind room for its header (Link::send_stream_framed), and
+  // how far it has come: snapshot taken at a tick (ready), frame sent (idle).
+  enum TelemetryStage : uint8_t { TELEMETRY_IDLE = 0, TELEMETRY_READY };
   Link::Framed<proto::Telemetry> telemetry_;
   uint8_t telemetry_stage_;
 

@@ -8,7 +8,7 @@
 namespace synhand {
 namespace proto {
 
-static const uint32_t kSchemaHash = 0xCFF9036Au;
+static const uint32_t kSchemaHash = 0x9E4089CDu;
 static const uint8_t kProtocolVersion = 1;
 static const uint32_t kBaud = 1000000ul;
 static const uint8_t kMaxPayload = 112;
@@ -730,14 +730,13 @@ struct Session {
 // The board's state, at the rate set by set_telemetry.
 struct Telemetry {
   static const uint8_t kId = 0x90;
-  static const uint8_t kLen = 54;
+  static const uint8_t kLen = 46;
   uint32_t board_time_us;  // when the state was sampled
   uint8_t state;  // enum BoardState
   uint32_t faults;  // latched fault bits
   uint8_t modes;  // 2 bits per DC joint, enum Mode
   int16_t position[8];  // 1e-4 rad; DC 0..3 then servos 0..3
-  int16_t current[4];  // 1e-3 A, filtered, signed by drive direction
-  int16_t torque[4];  // 1e-4 N·m motor torque estimated from current (eq 5.5)
+  int16_t current[4];  // 1e-3 A, filtered, signed by drive direction (the host estimates the motor torque from it, eq 5.5)
   int16_t pwm[4];  // per mille
   uint8_t thermal[4];  // I2t heat as percent of the trip level
   void pack(uint8_t* out) const {
@@ -748,7 +747,6 @@ struct Telemetry {
     put_u8(p, modes);
     for (uint8_t i = 0; i < 8; ++i) put_i16(p, position[i]);
     for (uint8_t i = 0; i < 4; ++i) put_i16(p, current[i]);
-    for (uint8_t i = 0; i < 4; ++i) put_i16(p, torque[i]);
     for (uint8_t i = 0; i < 4; ++i) put_i16(p, pwm[i]);
     for (uint8_t i = 0; i < 4; ++i) put_u8(p, thermal[i]);
   }
@@ -760,7 +758,6 @@ struct Telemetry {
     modes = get_u8(p);
     for (uint8_t i = 0; i < 8; ++i) position[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) current[i] = get_i16(p);
-    for (uint8_t i = 0; i < 4; ++i) torque[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) pwm[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) thermal[i] = get_u8(p);
   }
@@ -865,7 +862,7 @@ inline uint8_t payload_len(uint8_t id) {
     case 0x85: return 9;
     case 0x86: return 38;
     case 0x87: return 10;
-    case 0x90: return 54;
+    case 0x90: return 46;
     case 0x91: return 105;
     case 0x92: return 9;
     case 0x93: return 9;

@@ -100,6 +100,16 @@ class Link {
     return sizeof(Framed<M>) == proto::kHeaderLen + M::kLen && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
   }
 
+  // The same frame sent whole, encoded and checked in one pass (frame_encode_raw), as
+  // send_stream does.
+  template <class M>
+  bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
+    if (wire_layout<M>()) return send(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, false);
+    uint8_t raw[proto::kHeaderLen + M::kLen];
+    f.m.pack(raw + proto::kHeaderLen);
+    return send(M::kId, counter++, raw, M::kLen, false);
+  }
+
   // A stream frame sent in pieces, so that a long one never holds up the control tick: the
   // header and the COBS body go into the transmit buffer now, and tx_step() computes the check
   // a piece at a time and queues the frame with the last one. The caller steps it between ticks

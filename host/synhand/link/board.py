@@ -36,11 +36,16 @@ from typing import Any, Callable
 import serial
 
 from synhand.link.errors import BoardGone, BoardNack, BoardTimeout, NoBoard, SchemaMismatch, WrongBoard
+from synhand.model.actuation import motor_torque_from_current
 from synhand.protocol import generated as g
 from synhand.protocol.codec import Frame, FrameDecoder, encode_frame
 from synhand.protocol.roles import role_name
 
 log = logging.getLogger("synhand.link")
+
+CURRENT_LSB_A = g.CONSTANTS["current_lsb_a"]
+TORQUE_LSB_NM = g.CONSTANTS["torque_lsb_nm"]
+TORQUE_MODEL_PARAMS = ("torque_i0", "torque_k")  # the board's eq 5.5, as its config names them
 
 STREAMS = tuple(m.name for m in g.MESSAGES.values() if m.dir == "stream")
 AUTO = "auto"
@@ -155,6 +160,9 @@ def check_schema(board_hash: int, board_fw: tuple[int, int, int], port: str) -> 
                          f"on the host; {stale}")
 
 
+_TORQUE_MODEL_IDS = {g.CONFIG[n].id for n in TORQUE_MODEL_PARAMS}
+
+
 class Board:
     """One board over one serial port (a device path or a pyserial URL such as sim://thumb)."""
 
@@ -189,6 +197,9 @@ class Board:
         # the host's as host = host_sync + (board - board_sync) mod 2^32 (signed), for ±35 min.
         self.clock_sync: tuple[float, int] | None = None
         self.latest: dict[str, Frame] = {}
+        # The board's eq 5.5 (torque_i0 A, torque_k A/(N·m)), read from it: telemetry carries the
+        # current, and the motor torque estimate is computed here (_add_torque).
+        self.torque_model: tuple[float, float] = tuple(g.CONFIG[n].default for n in TORQUE_MODEL_PARAMS)
         self._ser: serial.SerialBase | None = None
         self._decoder = FrameDecoder()
         self._seq = 0
@@ -218,6 +229,7 @@ class Board:
         try:
             self.info = self.handshake()
             self.session = self.open_session()
+            self._read_torque_model()
         except Exception:
             self.close()
             raise
@@ -363,6 +375,8 @@ class Board:
         if reply.name == "nack":
             self.counters.nacks += 1
             raise BoardNack(name, reply.fields["error"], reply.fields["detail"])
+        if name == "load_defaults" or (name == "set_config" and fields.get("param") in _TORQUE_MODEL_IDS):
+            self._read_torque_model()
         return reply
 
     def _exchange(self, spec, name: str, timeout: float, retries: int, fields: dict) -> Frame:
@@ -515,10 +529,26 @@ class Board:
         if spec.dir != "stream":
             return
         self._count_stream(f)
+        if f.name == "telemetry":
+            self._add_torque(f)
         self.latest[f.name] = f
         if f.name == "event" and f.fields["code"] == g.EventCode.BOOT and self.session is not None:
             threading.Thread(target=self._restore_session, daemon=True).start()
         self._publish(f)
+
+    def _read_torque_model(self) -> None:
+        try:
+            self.torque_model = tuple(self.get_config(n) for n in TORQUE_MODEL_PARAMS)
+        except (BoardNack, BoardTimeout, BoardGone) as e:
+            log.warning("%s: cannot read the torque model (%s): telemetry's torque from i0 %.4g A, k %.4g A/(N·m)",
+                        self.port, e, *self.torque_model)
+
+    def _add_torque(self, f: Frame) -> None:
+        """Telemetry's motor torque estimate (1e-4 N·m a unit, as a field "torque" beside
+        "current"): eq 5.5 inverted with the board's torque_i0 and torque_k."""
+        i0, k = self.torque_model
+        tau = motor_torque_from_current([c * CURRENT_LSB_A for c in f.fields["current"]], i0, k)
+        f.fields["torque"] = [max(-32767, min(32767, int(round(t / TORQUE_LSB_NM)))) for t in tau]
 
     def _count_stream(self, f: Frame) -> None:
         self.counters.stream_frames[f.name] += 1
@@ -534,6 +564,7 @@ class Board:
     def _restore_session(self) -> None:
         try:
             self.session = self.open_session()  # a board that reset knows no session any more
+            self._read_torque_model()  # its config is the stored one again
             if "telemetry" in self._session:
                 self.command("set_telemetry", rate_hz=self._session["telemetry"])
             if self._session.get("accel"):
@@ -591,7 +622,7 @@ class Board:
             self.info = self.handshake()
             if self.heartbeat_s == AUTO:
                 self._follow_link_timeout()
-            self._restore_session()  # the same session id: retransmissions are still recognised
+            self._restore_session()  # and the torque model  # the same session id: retransmissions are still recognised
             self._publish({"link": "restored", "port": self.port, "t": time.time()})
         except Exception as e:
             log.warning("%s: handshake after reconnect failed: %s", self.port, e)

@@ -29,10 +29,12 @@ def motor_current(torque_nm) -> np.ndarray:
     return np.sign(t) * (units.EQ5_5_NO_LOAD_CURRENT_A + units.EQ5_5_SLOPE_A_PER_NM * np.abs(t))
 
 
-def motor_torque_from_current(current_a) -> np.ndarray:
-    """Inverse of eq 5.5: motor torque (N·m) from a measured current (A); |I| <= 0.12 A reads as 0."""
+def motor_torque_from_current(current_a, i0_a: float = units.EQ5_5_NO_LOAD_CURRENT_A,
+                              k_a_per_nm: float = units.EQ5_5_SLOPE_A_PER_NM) -> np.ndarray:
+    """Inverse of eq 5.5: motor torque (N·m) from a measured current (A); |I| <= 0.12 A reads as 0.
+    i0_a and k_a_per_nm: a board's own eq 5.5 (its torque_i0 and torque_k), the thesis' by default."""
     i = np.asarray(current_a, dtype=float)
-    mag = np.maximum(np.abs(i) - units.EQ5_5_NO_LOAD_CURRENT_A, 0.0) / units.EQ5_5_SLOPE_A_PER_NM
+    mag = np.maximum(np.abs(i) - i0_a, 0.0) / k_a_per_nm
     return np.sign(i) * mag
 
 
