@@ -36,7 +36,7 @@ inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 // product go wherever the register allocator likes; a signed a is the unsigned product less
 // b·2^16. (GCC's own 16x32 call it would otherwise choose only while it can still see the
 // 16-bit operand: once range analysis proves a 32-bit value fits, it multiplies 32x32.)
-// tests/avr/test_fixed_point_avr.py checks both against the compiler's 64-bit product on the chip.
+// tests/avr/test_asm_on_chip_avr.py checks both against the compiler's 64-bit product on the chip.
 #if defined(__AVR__)
 #define SYNHAND_MUL16X32_LO32(r, a, b, z)                            \
   "mul  %A[" a "], %A[" b "]\n\t" "mov %A[" r "], r0\n\t" "mov %B[" r "], r1\n\t" \
@@ -52,7 +52,7 @@ inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
   "clr  __zero_reg__\n\t"
 #endif
 
-inline int32_t mul16x32(int16_t a, int32_t b) {
+SYNHAND_ALWAYS_INLINE int32_t mul16x32(int16_t a, int32_t b) {
 #if defined(__AVR__)
   uint32_t r;
   uint8_t z;
@@ -72,7 +72,7 @@ inline int32_t mul16x32(int16_t a, int32_t b) {
 }
 
 // a · b (mod 2^32) for an unsigned 16-bit a.
-inline int32_t mulu16x32(uint16_t a, int32_t b) {
+SYNHAND_ALWAYS_INLINE int32_t mulu16x32(uint16_t a, int32_t b) {
 #if defined(__AVR__)
   uint32_t r;
   uint8_t z;

@@ -23,7 +23,7 @@ ThermalConfig thermal_config_defaults() {
 
 ThermalModel::ThermalModel()
     : heat_(0), trip_(234375L), warn_(117188L), ceiling_(292969L), slope_q15_(0), inv_icont_q24_(26630), frac_(0), cap_ma_(kNoCap),
-      peak_ma_(1400), span_shift_(10), tripped_(false) {
+      peak_ma_(1400), span_shift_(10), pct_bytes_(0), pct_recip_q16_(0), pct_heat_(-1), pct_(0), tripped_(false) {
   configure(thermal_config_defaults());
 }
 
@@ -52,9 +52,10 @@ void ThermalModel::configure(const ThermalConfig& c) {
   // is a bit-at-a-time loop on the AVR) down to where 1.25 E_trip still fits 16 bits, and
   // 100 / that in Q16, once here rather than a division per telemetry frame.
   pct_bytes_ = 0;
-  while (pct_bytes_ < 3 && (trip_ >> (8 * pct_bytes_)) > 52428L) ++pct_bytes_;
+  while (pct_bytes_ < 2 && (trip_ >> (8 * pct_bytes_)) > 52428L) ++pct_bytes_;  // E_trip < 2^31
   const int32_t t = trip_ >> (8 * pct_bytes_);
   pct_recip_q16_ = static_cast<uint32_t>(6553600.0f / static_cast<float>(t > 0 ? t : 1) + 0.5f);
+  pct_heat_ = -1;
   update_cap();
 }
 
@@ -96,16 +97,19 @@ void ThermalModel::update_cap() {
 }
 
 uint8_t ThermalModel::heat_percent() const {
-  const uint32_t e = static_cast<uint32_t>(heat_ > 0 ? heat_ : 0);  // <= ceiling_ = 1.25 E_trip
-  uint16_t h;
-  switch (pct_bytes_) {
-    case 0: h = static_cast<uint16_t>(e); break;
-    case 1: h = static_cast<uint16_t>(e >> 8); break;
-    case 2: h = static_cast<uint16_t>(e >> 16); break;
-    default: h = static_cast<uint16_t>(e >> 24); break;
-  }
-  const uint32_t p = (static_cast<uint32_t>(h) * pct_recip_q16_ + 0x8000ul) >> 16;  // <= 125
-  return static_cast<uint8_t>(p > 255 ? 255 : p);
+  if (heat_ == pct_heat_) return pct_;
+  pct_heat_ = heat_;
+  if (heat_ <= 0) return pct_ = 0;  // heat_ <= ceiling_ = 1.25 E_trip
+  // E >> 8·pct_bytes_ (<= 2): on the AVR two of its bytes read in place, where a 32-bit shift
+  // picked by a switch and a library multiply cost about 90 cycles a joint.
+#if defined(__AVR__)
+  const uint8_t* b = reinterpret_cast<const uint8_t*>(&heat_) + pct_bytes_;
+  const uint16_t h = static_cast<uint16_t>(b[0] | (static_cast<uint16_t>(b[1]) << 8));
+#else
+  const uint16_t h = static_cast<uint16_t>(static_cast<uint32_t>(heat_) >> (8 * pct_bytes_));
+#endif
+  const uint32_t p = (static_cast<uint32_t>(mulu16x32(h, static_cast<int32_t>(pct_recip_q16_))) + 0x8000ul) >> 16;
+  return pct_ = p > 255 ? 255 : static_cast<uint8_t>(p);  // <= 125
 }
 
 uint32_t ThermalModel::cooldown_remaining_ms() const {

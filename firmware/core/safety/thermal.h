@@ -70,6 +70,10 @@ class ThermalModel {
   uint8_t span_shift_;
   uint8_t pct_bytes_;       // heat_percent(): E >> 8·pct_bytes_ fits 16 bits up to the ceiling
   uint32_t pct_recip_q16_;  // 100 / (E_trip >> 8·pct_bytes_), Q16
+  // The last heat_percent() and the heat it is of (-1: none). The heat moves at its model's rate
+  // (every 2 n_dc ticks, docs/firmware_control.md), telemetry asks up to once a tick.
+  mutable int32_t pct_heat_;
+  mutable uint8_t pct_;
   bool tripped_;
 };
 
