@@ -67,6 +67,11 @@ bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_rep
     hal_.serial_tx_commit(frame_encode_raw(out, id, seq, raw, len));
     return true;
   }
+  return send_copied(id, seq, raw, len, reserve);
+}
+
+__attribute__((noinline)) bool Link::send_copied(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint16_t reserve) {
+  // Out of line: its frame-sized buffer on the stack would cost every send a stack frame.
   uint8_t wire[proto::kMaxWireFrame];
   const uint8_t n = frame_encode_raw(wire, id, seq, raw, len);
   if (hal_.serial_tx_free() < static_cast<uint16_t>(n + reserve)) {

@@ -186,6 +186,7 @@ class Link {
   void on_bad_frame(FrameDecoder::Result r);
   // raw: the packed payload at raw + kHeaderLen, with room for the header and the CRC around it.
   bool send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply);
+  bool send_copied(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint16_t reserve);
   bool start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace);
   // Room in the transmit buffer for the longest frame of len payload bytes, in place, with
   // `reserve` bytes free behind it; nullptr when there is not, or the HAL has no such room.
