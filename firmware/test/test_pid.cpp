@@ -183,3 +183,34 @@ TEST_CASE("pid: the periods of a tick are its dt rounded to whole periods, cappe
     CHECK(a.integrator_q16() == b.integrator_q16());
   }
 }
+
+TEST_CASE("pid: restart_periods is preload then update_periods, state and output, for any history") {
+  // Random gains (with and without D), histories, outputs, targets and catch-up counts: both
+  // ways from the same state, compared after the restart and after the next update.
+  uint32_t r = 12345u;
+  auto next = [&r](int32_t lo, int32_t hi) {
+    r = r * 1103515245u + 12345u;
+    return lo + static_cast<int32_t>((r >> 8) % static_cast<uint32_t>(hi - lo + 1));
+  };
+  int mismatches = 0;
+  for (int k = 0; k < 3000; ++k) {
+    PidGains g = gains(next(0, 4000) * 1e-3f, next(0, 20000) * 1.0f, (k % 2) ? next(0, 50) * 1e-3f : 0.0f,
+                       static_cast<int16_t>(k % 3 ? -1000 : 0), 1000);
+    g.d_shift = static_cast<uint8_t>(k % 4);
+    Pid a, b;
+    a.configure(g, 1000);
+    for (int h = next(0, 5); h > 0; --h) a.update_periods(static_cast<int16_t>(next(-3000, 3000)), static_cast<int16_t>(next(-3000, 3000)), 1);
+    b = a;
+    const int16_t out = static_cast<int16_t>(next(-1200, 1200));
+    const int16_t sp = static_cast<int16_t>(next(-32768, 32767)), meas = static_cast<int16_t>(next(-32768, 32767));
+    const uint8_t periods = static_cast<uint8_t>(next(1, 4));
+    a.preload(out, sp, meas);
+    const int16_t ya = a.update_periods(sp, meas, periods);
+    const int16_t yb = b.restart_periods(out, sp, meas, periods);
+    const int16_t sp2 = static_cast<int16_t>(next(-3000, 3000)), m2 = static_cast<int16_t>(next(-3000, 3000));
+    const bool same = ya == yb && a.integrator_q16() == b.integrator_q16() && a.update_periods(sp2, m2, 1) == b.update_periods(sp2, m2, 1) &&
+                      a.integrator_q16() == b.integrator_q16();
+    if (!same) ++mismatches;
+  }
+  CHECK(mismatches == 0);
+}

@@ -180,16 +180,19 @@ int16_t Joint::run_torque(uint8_t periods, int16_t regulate_ma) {
     i_t = regulate_ma;
     flags_ |= JOINT_FLAG_CURRENT_LIMITED;
   }
+  i_target_ma_ = dir > 0 ? i_t : static_cast<int16_t>(-i_t);
+  int16_t mag;
   if (transfer_ || dir != dir_) {
     // Continue from the PWM applied if it already pushed this way; otherwise start from 0
-    // (a reversal must not apply the old magnitude the other way round).
+    // (a reversal must not apply the old magnitude the other way round). Preload and update
+    // in one (restart_periods): a reversal of all four joints is the fingers' dearest tick.
     const bool same = (dir > 0 && pwm_ > 0) || (dir < 0 && pwm_ < 0);
-    cur_pid_.preload(same ? static_cast<int16_t>(dir > 0 ? pwm_ : -pwm_) : 0, i_t, i_abs_ma_);
+    mag = cur_pid_.restart_periods(same ? static_cast<int16_t>(dir > 0 ? pwm_ : -pwm_) : 0, i_t, i_abs_ma_, periods);
     transfer_ = false;
     dir_ = dir;
+  } else {
+    mag = cur_pid_.update_periods(i_t, i_abs_ma_, periods);
   }
-  i_target_ma_ = dir > 0 ? i_t : static_cast<int16_t>(-i_t);
-  const int16_t mag = cur_pid_.update_periods(i_t, i_abs_ma_, periods);
   return dir > 0 ? mag : static_cast<int16_t>(-mag);
 }
 

@@ -76,27 +76,8 @@ void Pid::track(int16_t applied) {
   out_ = static_cast<int16_t>(a);
 }
 
-int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks) {
-  // ticks: whole periods since the last update, 1 on every normal tick (the fast path).
-
-  const int16_t e = error16(setpoint, measurement);
-
-  // P
-  int32_t pd = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
-
-  // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
-  if (kd_q12_) {
-    const int32_t dm32 = has_prev_ ? static_cast<int32_t>(measurement) - prev_meas_ : 0;
-    // 2047 LSB per tick is beyond any joint speed (204 rad/s) and keeps dm·16 in 16 bits.
-    int16_t dm = static_cast<int16_t>(dm32 > 2047 ? 2047 : (dm32 < -2047 ? -2047 : dm32));
-    if (ticks > 1) dm = div_small(dm, ticks);
-    d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
-    pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
-  }
-  prev_meas_ = measurement;
-  has_prev_ = true;
-  pd_q16_ = pd;  // P and D each within ±2^29
-
+SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
+  const int32_t pd = pd_q16_;
   // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
   // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
   int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
@@ -137,6 +118,42 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
   }
   out_ = static_cast<int16_t>(round_q16(sum));
   return out_;
+}
+
+int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks) {
+  // ticks: whole periods since the last update, 1 on every normal tick (the fast path).
+
+  const int16_t e = error16(setpoint, measurement);
+
+  // P
+  int32_t pd = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
+
+  // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
+  if (kd_q12_) {
+    const int32_t dm32 = has_prev_ ? static_cast<int32_t>(measurement) - prev_meas_ : 0;
+    // 2047 LSB per tick is beyond any joint speed (204 rad/s) and keeps dm·16 in 16 bits.
+    int16_t dm = static_cast<int16_t>(dm32 > 2047 ? 2047 : (dm32 < -2047 ? -2047 : dm32));
+    if (ticks > 1) dm = div_small(dm, ticks);
+    d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
+    pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
+  }
+  prev_meas_ = measurement;
+  has_prev_ = true;
+  pd_q16_ = pd;  // P and D each within ±2^29
+  return integrate(e, ticks);
+}
+
+int16_t Pid::restart_periods(int16_t output, int16_t setpoint, int16_t measurement, uint8_t ticks) {
+  // preload(output, setpoint, measurement), then update_periods(setpoint, measurement, ticks):
+  // the update would find the P term preload just computed and no change of the measurement (no
+  // D), so only its integral step and its clamps are left to do.
+  const int16_t e = error16(setpoint, measurement);
+  prev_meas_ = measurement;
+  has_prev_ = true;
+  d_q4_ = 0;
+  pd_q16_ = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
+  track(output);
+  return integrate(e, ticks);
 }
 
 }  // namespace synhand

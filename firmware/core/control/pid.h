@@ -58,6 +58,10 @@ class Pid {
   // The same for a tick that covers `periods` whole periods (1 normally; periods_in() of its dt,
   // which a caller with several loops counts once for all).
   int16_t update_periods(int16_t setpoint, int16_t measurement, uint8_t periods);
+  // preload(output, setpoint, measurement) and then update_periods(setpoint, measurement,
+  // periods), the same state and output, with the error and the P term computed once: a loop
+  // that restarts (the torque loop's reversal) does it in one tick.
+  int16_t restart_periods(int16_t output, int16_t setpoint, int16_t measurement, uint8_t periods);
 
   int16_t output() const { return out_; }
   int32_t integrator_q16() const { return integ_q16_; }
@@ -65,6 +69,9 @@ class Pid {
   int16_t out_max() const { return out_max_; }
 
  private:
+  // The integral step of an update and the clamps, with P + D in pd_q16_.
+  int16_t integrate(int16_t e, uint8_t ticks);
+
   int32_t kp_q16_;
   int32_t ki_q24_;
   int32_t kd_q12_;
