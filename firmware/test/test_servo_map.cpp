@@ -45,3 +45,14 @@ TEST_CASE("servo map: medial/distal couplings of Fig. 18") {
   // a medial target past what the servo can reach is clamped to the servo's travel (π)
   CHECK(m.servo_angle_for_medial(16000) == 31416);
 }
+
+TEST_CASE("servo map: every angle of the travel gives the nearest pulse of the calibration") {
+  ServoMap m;  // the defaults: 500 µs at 0 rad, 636.62 µs/rad
+  int worst = 0;
+  for (int32_t a = 0; a <= 31416; ++a) {
+    const double want = 500.0 + 636.62 * a * 1e-4;
+    const int err = static_cast<int>(m.pulse_for_angle(static_cast<int16_t>(a))) - static_cast<int>(want + 0.5);
+    if (err > worst || -err > worst) worst = err < 0 ? -err : err;
+  }
+  CHECK(worst <= 1);  // the slope in Q16: 0.25 µs at the end of the travel, then the rounding
+}

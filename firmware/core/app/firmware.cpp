@@ -560,9 +560,12 @@ uint8_t Firmware::on(const proto::SetPosition& m) {
     if (!(m.mask & (1u << k))) continue;
     const bool dc = k < proto::kMaxDcJoints;
     if ((dc && k >= info_.n_dc) || (!dc && k - proto::kMaxDcJoints >= info_.n_servo)) { nack_detail_ = k; return proto::ERROR_OUT_OF_RANGE; }
-    if (dc) {
-      const float rad = m.target[k] * proto::kPositionLsbRad;
-      if (rad < cfg_.pos_min[k] || rad > cfg_.pos_max[k]) { nack_detail_ = k; return proto::ERROR_OUT_OF_RANGE; }
+    // Against the joint's own limits in the protocol's unit, the ones it would clamp to (the
+    // config's pos_min/pos_max rounded to 1e-4 rad): integer compares, where the config's floats
+    // cost about 0.3 k cycles a joint.
+    if (dc && (m.target[k] < joints_[k].position_min() || m.target[k] > joints_[k].position_max())) {
+      nack_detail_ = k;
+      return proto::ERROR_OUT_OF_RANGE;
     }
   }
   for (uint8_t k = 0; k < proto::kMaxJoints; ++k) {

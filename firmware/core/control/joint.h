@@ -99,6 +99,9 @@ class Joint {
   int16_t torque_estimate() const;                  // 1e-4 N·m from the current, inverse eq 5.5
   int16_t pwm() const { return pwm_; }              // ‰, joint direction (before motor polarity)
   int16_t position_target() const { return target_pos_; }
+  // pos_min/pos_max of the config in 1e-4 rad, rounded: the targets set_position_target keeps.
+  int16_t position_min() const { return pos_min_; }
+  int16_t position_max() const { return pos_max_; }
   int16_t torque_target() const { return target_tau_; }
   int16_t current_target_ma() const { return i_target_ma_; }  // torque mode, signed
   const TorqueModel& torque_model() const { return torque_; }

@@ -26,10 +26,13 @@ void ServoMap::configure(const ServoCalibration& c) {
   const float us_per_lsb = c.us_per_rad * 1e-4f;
   // Bounds keep angle·slope within int32: |slope| <= 1 µs per 1e-4 rad (10000 µs/rad), and
   // the inverse for slopes of at least 78 µs/rad (the SG90 is 637).
-  us_per_lsb_q16_ = round_sat32(us_per_lsb * 65536.0f, -65535, 65535);
+  // (0.75 µs per 1e-4 rad, 7500 µs/rad, is far past any servo; it keeps pulse_for_angle's sum in 32 bits.)
+  us_per_lsb_q16_ = round_sat32(us_per_lsb * 65536.0f, -49152, 49152);
   if (us_per_lsb_q16_ == 0) us_per_lsb_q16_ = 1;
   lsb_per_us_q8_ = round_sat32(256.0f / (static_cast<float>(us_per_lsb_q16_) / 65536.0f), -32767, 32767);
-  zero_us_q4_ = round_sat32(c.pulse_at_zero_us * 16.0f, 0, 65535L * 16);
+  zero_us_q4_ = round_sat32(c.pulse_at_zero_us * 16.0f, 0, 32767L * 16);
+  zero_us_ = static_cast<int16_t>(zero_us_q4_ >> 4);
+  zero_frac_q16_ = (zero_us_q4_ & 15) * 4096L;
   angle_min_ = sat16(round_sat32(c.angle_min_rad * 1e4f, -32767, 32767));
   angle_max_ = sat16(round_sat32(c.angle_max_rad * 1e4f, -32767, 32767));
   if (angle_max_ < angle_min_) angle_max_ = angle_min_;
@@ -45,12 +48,11 @@ int16_t ServoMap::clamp_angle(int16_t angle) const {
 }
 
 uint16_t ServoMap::pulse_for_angle(int16_t angle) const {
-  const int32_t a = clamp_angle(angle);
-  // µs·2^-4 = zero + angle · µs_per_lsb (Q16 -> Q4)
-  const int32_t q4 = zero_us_q4_ + ((a * us_per_lsb_q16_ + 0x800L) >> 12);
-  int32_t us = (q4 + 8) >> 4;
-  us = clamp32(us, pulse_min_, pulse_max_);
-  return static_cast<uint16_t>(us);
+  // µs = zero + angle · µs_per_lsb, rounded once: a 16x32 multiply and a shift by two whole bytes
+  // (shifts by 12 and by 4 bits were loops on the AVR, about 0.25 k cycles a servo).
+  const int32_t r = mul16x32(clamp_angle(angle), us_per_lsb_q16_) + zero_frac_q16_ + 0x8000L;  // |.| < 2^31
+  const int32_t us = zero_us_ + (r >> 16);
+  return static_cast<uint16_t>(us < pulse_min_ ? pulse_min_ : (us > pulse_max_ ? pulse_max_ : us));
 }
 
 int16_t ServoMap::angle_for_pulse(uint16_t pulse_us) const {

@@ -41,6 +41,8 @@ class ServoMap {
   int32_t us_per_lsb_q16_;  // µs·2^-16 per 1e-4 rad (default 4172 = 0.063662 µs)
   int32_t lsb_per_us_q8_;   // 1e-4 rad·2^-8 per µs (default 4021 = 15.708)
   int32_t zero_us_q4_;      // µs·2^-4
+  int16_t zero_us_;         // its whole µs, and below them its fraction in µs·2^-16
+  int32_t zero_frac_q16_;
   int16_t angle_min_, angle_max_;
   uint16_t pulse_min_, pulse_max_;
   int16_t medial_q15_;      // 0.482 -> 15794
