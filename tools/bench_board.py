@@ -86,6 +86,7 @@ def board_summary(st: dict) -> dict:
         "telemetry": span(st, "telemetry_frame"),        # a whole frame: its pieces added up
         "telemetry_piece": span(st, "telemetry"),        # each piece (between ticks, one at a time)
         "poll": span(st, "poll"),
+        "command": span(st, "command"),                  # a valid command's handler and reply
         "isr": {k: span(st, k) for k in ("uart_rx", "uart_tx", "encoder", "adc")},
         "isr_fraction": round(m["isr_fraction"], 4),
         "load_fraction": round(m["load_fraction"], 4),
@@ -311,6 +312,10 @@ def print_report(out: dict) -> None:
             tel_s = (f", telemetry {tel['per_s']:.0f} frames/s, a frame {tel['mean']:.0f} / {tel['max']} ({tel['mean_excl']:.0f} / "
                      f"{tel['max_excl']} without ISRs; its pieces at most {pc['max_excl']})" if tel.get("count") else "")
             print(f"  {r:8s} {tick}{tel_s}")
+            c = b["command"]
+            if c.get("count"):
+                print(f"           commands: {c['count']}, each {c['mean_excl']:.0f} mean / {c['max_excl']} worst cycles "
+                      f"without ISRs ({c['mean']:.0f} / {c['max']} with them)")
             print(f"           firmware-counted: {b['tick_overruns']} ticks ended after the next was due, "
                   f"{b['ticks_late']} started late, {b['ticks_skipped']} periods skipped")
             isr = "  ".join(f"{k} {v['mean']:.0f}/{v['max']}" for k, v in b["isr"].items() if v.get("count"))

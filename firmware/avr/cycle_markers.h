@@ -17,7 +17,8 @@ enum CycleMark : uint8_t {
   MARK_IDLE = 0x00,
   MARK_POLL_BEGIN = 0x01,  // Firmware::poll() (a control tick runs inside some of them)
   MARK_POLL_END = 0x02,
-  // 0x03..0x06: the core's HalTrace marks (tick, telemetry), written by AvrHal::trace()
+  // 0x03..0x09: the core's HalTrace marks (tick, telemetry, a frame's end, a command), written by
+  // AvrHal::trace()
   MARK_UART_RX_BEGIN = 0x10,
   MARK_UART_RX_END = 0x11,
   MARK_UART_TX_BEGIN = 0x12,

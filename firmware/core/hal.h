@@ -26,9 +26,12 @@ enum HalTrace : uint8_t {
   HAL_TRACE_TICK_END = 0x04,
   HAL_TRACE_TELEMETRY_BEGIN = 0x05,
   HAL_TRACE_TELEMETRY_END = 0x06,
-  // A point mark: a stream frame sent in pieces (Link::start_stream_framed) is queued. With the
-  // telemetry spans of its pieces between it and the one before, the whole frame's cost.
+  // A point mark: a telemetry frame is queued. With the telemetry spans of its pieces (its
+  // snapshot at the tick, the frame between the ticks) since the one before, the frame's cost.
   HAL_TRACE_STREAM_FRAME_DONE = 0x07,
+  // A valid command frame: its handler and its reply (Link::poll), what kCommandSlackUs covers.
+  HAL_TRACE_COMMAND_BEGIN = 0x08,
+  HAL_TRACE_COMMAND_END = 0x09,
 };
 
 class Hal {

@@ -1,6 +1,6 @@
-// test_between_ticks.cpp — the work between the control ticks: stream frames sent in pieces
-// (Link::start_stream_framed, tx_step) and the board's pass that runs them only in the time left
-// before the next tick (Firmware::background).
+// test_between_ticks.cpp — the work between the control ticks: stream frames sent whole from
+// their place in memory (Link::send_stream_framed) and the board's pass that runs them only in
+// the time left before the next tick (Firmware::background).
 #include "doctest_include.h"
 
 #include <string.h>
@@ -64,68 +64,24 @@ TEST_CASE("crc32_update in two steps split anywhere is crc32 (the published chec
   }
 }
 
-TEST_CASE_FIXTURE(Sender, "a stream frame sent in pieces is byte for byte the frame sent whole, queued with its last piece") {
+TEST_CASE_FIXTURE(Sender, "a stream frame sent from its place is byte for byte the frame encoded from its packed payload") {
   seq = 41;
-  REQUIRE(link.start_stream_framed(frame, seq));
+  REQUIRE(link.send_stream_framed(frame, seq));
   CHECK(seq == 42);
-  CHECK(link.tx_pending());
-  CHECK(hal.tx.empty());  // nothing on the wire before the check is known
-
   uint8_t payload[proto::Telemetry::kLen];
   frame.m.pack(payload);
   uint8_t whole[proto::kMaxWireFrame];
   const uint8_t n = frame_encode(whole, proto::Telemetry::kId, 41, payload, proto::Telemetry::kLen);
-  const uint8_t body = static_cast<uint8_t>(n - proto::kCheckLen - 1);
-
-  int steps = 0;
-  while (link.tx_pending()) {
-    const bool last = link.tx_step();
-    ++steps;
-    CHECK(last == !link.tx_pending());
-    if (!last) CHECK(hal.tx.empty());
-    REQUIRE(steps < 100);
-  }
-  CHECK(steps == (body + Link::kTxPieceBytes - 1) / Link::kTxPieceBytes);
   REQUIRE(hal.tx.size() == n);
   CHECK(memcmp(hal.tx.data(), whole, n) == 0);
-  CHECK_FALSE(link.tx_step());  // nothing pending: nothing sent
-  CHECK(hal.tx.size() == n);
-}
-
-TEST_CASE_FIXTURE(Sender, "a reply sent while a frame is in pieces goes out behind the whole frame, never inside it") {
-  seq = 7;
-  REQUIRE(link.start_stream_framed(frame, seq));
-  link.tx_step();
-  REQUIRE(link.tx_pending());
-  link.send_ack(300, proto::SetMode::kId, proto::BOARDSTATE_RUNNING);
-  CHECK_FALSE(link.tx_pending());
-
   const std::vector<test::Sent> got = decode_all(hal.tx);
-  REQUIRE(got.size() == 2);
-  CHECK(got[0].id == +proto::Telemetry::kId);
-  CHECK(got[0].seq == 7);
-  CHECK(got[0].as<proto::Telemetry>().position[3] == 0);
+  REQUIRE(got.size() == 1);
   CHECK(got[0].as<proto::Telemetry>().position[7] == 4000);
-  CHECK(got[1].id == +proto::Ack::kId);
-  CHECK(got[1].seq == 300);
-}
-
-TEST_CASE_FIXTURE(Sender, "the next stream frame completes the one in pieces first") {
-  REQUIRE(link.start_stream_framed(frame, seq));
-  frame.m.board_time_us = 99;
-  REQUIRE(link.start_stream_framed(frame, seq));
-  link.tx_finish();
-  const std::vector<test::Sent> got = decode_all(hal.tx);
-  REQUIRE(got.size() == 2);
-  CHECK(got[0].as<proto::Telemetry>().board_time_us == 0x12003400ul);
-  CHECK(got[1].as<proto::Telemetry>().board_time_us == 99);
-  CHECK(got[1].seq == 1);
 }
 
 TEST_CASE_FIXTURE(Sender, "without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {
   hal.tx_room = 60;  // less than the frame (57 bytes) and the reply reserve
-  CHECK_FALSE(link.start_stream_framed(frame, seq));
-  CHECK_FALSE(link.tx_pending());
+  CHECK_FALSE(link.send_stream_framed(frame, seq));
   CHECK(hal.tx.empty());
   CHECK(link.stats().tx_dropped == 1);
   CHECK(seq == 1);  // the gap shows in the stream's seq
@@ -228,7 +184,7 @@ TEST_CASE("an accel batch that finds no time between the ticks goes out before i
   on.on = 1;
   b.send(on, 1);
   b.run(40);  // batches flowing
-  // From now on every pass is busy up to 100 µs before the next tick: no piece starts between
+  // From now on every pass is busy up to 100 µs before the next tick: no frame starts between
   // the ticks, yet no sample is lost: each full batch goes out when its next sample comes.
   std::vector<test::Sent> got;
   for (int k = 0; k < 60; ++k) {

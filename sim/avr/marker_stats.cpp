@@ -22,6 +22,7 @@ const Pair kPairs[MarkerStats::kSpans] = {
   {0x20, 0x21, true},   // encoder pin-change ISR
   {0x30, 0x31, true},   // ADC ISR
   {0x00, 0x00, false},  // telemetry frame: derived (kFrameDone)
+  {0x08, 0x09, false},  // a command's handler and reply (Link::poll)
 };
 const uint8_t kWatchdog = 0x40;
 const uint8_t kFrameDone = 0x07;  // HAL_TRACE_STREAM_FRAME_DONE
@@ -47,7 +48,7 @@ void SpanStats::add_period(uint64_t p) {
 
 const char* MarkerStats::span_name(int s) {
   static const char* const kNames[kSpans] = {"poll", "tick", "telemetry", "uart_rx", "uart_tx", "encoder", "adc",
-                                             "telemetry_frame"};
+                                             "telemetry_frame", "command"};
   return (s >= 0 && s < kSpans) ? kNames[s] : "?";
 }
 
@@ -115,7 +116,7 @@ void MarkerStats::mark(uint8_t code, uint64_t cycle) {
     Open& o = open_[s];
     if (code == kPairs[s].begin) {
       if (s == POLL) poll_busy_ = false;
-      else if (s == TICK || s == TELEMETRY) poll_busy_ = true;
+      else if (s == TICK || s == TELEMETRY || s == COMMAND) poll_busy_ = true;
       if (o.have_last) spans_[s].add_period(cycle - o.last_begin);
       o.last_begin = cycle;
       o.have_last = true;

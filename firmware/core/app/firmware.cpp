@@ -25,14 +25,13 @@ const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-curren
 const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
 // Between the ticks (Firmware::background): a piece of work begins only with time left before
 // the next tick for what it costs on the board, the interrupts that come meanwhile included
-// (tools/bench board): a piece of an accel frame's check (Link::kTxPieceBytes) about 0.5 k
-// cycles, under 60 µs; a telemetry frame (its heat, COBS body and check in one pass) 2.6 k,
-// under 220 µs; an accel_bulk frame's body (109 bytes) 1.8 k, under 160 µs. A command (its frame
-// checked, its handler, its reply) takes up to about 4 k (250 µs), as does a journal record
-// begun; a command that does not fit waits, two periods at most.
-const int32_t kCheckPieceSlackUs = 60;
+// (tools/bench board): a telemetry frame (its heat, COBS body and check in one pass) about
+// 2.9 k cycles, under 220 µs; an accel_bulk frame (109 bytes of samples) up to 5 k, under
+// 360 µs. A command (its frame checked, its handler, its reply) takes up to about 3.7 k
+// (under 300 µs), as does a journal record begun; a command that does not fit waits, two
+// periods at most.
 const int32_t kTelemetryFrameSlackUs = 220;
-const int32_t kAccelBodySlackUs = 160;
+const int32_t kAccelFrameSlackUs = 360;
 const int32_t kCommandSlackUs = 300;
 
 // Fault bits of joint j (encoder, over-current, thermal, driver = bits 0..3 of its nibble), as a
@@ -393,16 +392,13 @@ void Firmware::journal_positions(int16_t pos[kJournalJoints]) const {
 }
 
 void Firmware::background() {
-  // The frames' pieces, most urgent first, each begun only when it ends before the next tick is
-  // due (docs/firmware_control.md, "Between the ticks"): the tick waits for the piece in hand at
-  // most, never for a whole frame.
+  // The frames and the journal's look, most urgent first, each begun only when it ends before
+  // the next tick is due (docs/firmware_control.md, "Between the ticks"): the tick waits for
+  // the piece of work in hand at most.
   for (;;) {
     const int32_t slack = sched_.slack_us(hal_.micros());
-    if (link_.tx_pending()) {
-      if (slack < kCheckPieceSlackUs) return;
-      link_.tx_step();
-    } else if (accel_ready_) {
-      if (slack < kAccelBodySlackUs) return;
+    if (accel_ready_) {
+      if (slack < kAccelFrameSlackUs) return;
       start_accel();
     } else if (telemetry_stage_ == TELEMETRY_READY) {
       if (slack < kTelemetryFrameSlackUs) return;
@@ -467,7 +463,7 @@ void Firmware::send_telemetry() {
 
 void Firmware::start_accel() {
   accel_ready_ = false;
-  if (!link_.start_stream_framed(accel_frame_, accel_seq_))
+  if (!link_.send_stream_framed(accel_frame_, accel_seq_))
     accel_overflow_ = static_cast<uint16_t>(accel_overflow_ + accel_frame_.m.count);
   accel_frame_.m.count = 0;
 }

@@ -136,7 +136,7 @@ class Firmware {
   uint32_t accel_period_us_;
   int32_t accel_zero_q4_[proto::kAccelAxes];   // counts·16
   int32_t accel_scale_q12_[proto::kAccelAxes]; // 1e-2 m/s² per count, ·4096
-  Link::Framed<proto::AccelBulk> accel_frame_;  // the batch being filled (sent in pieces, Link)
+  Link::Framed<proto::AccelBulk> accel_frame_;  // the batch being filled (sent whole between the ticks)
   bool accel_ready_;                             // full, waiting to be sent
   bool journal_due_;                             // the journal's tick, waiting for time
   uint32_t last_link_poll_us_;

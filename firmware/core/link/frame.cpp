@@ -15,34 +15,19 @@ uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payl
   return frame_encode_raw(out, id, seq, raw, len);
 }
 
-namespace {
-void put_header(uint8_t* raw, uint8_t id, uint16_t seq) {
+uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
+  if (len > proto::kMaxPayload) return 0;
+  static_assert(proto::kMaxRawFrame < 254, "a frame is one COBS run long at most (cobs_encode_crc32's one pass)");
   raw[0] = proto::kProtocolVersion;
   raw[1] = id;
   raw[2] = static_cast<uint8_t>(seq);
   raw[3] = static_cast<uint8_t>(seq >> 8);
-}
-}  // namespace
-
-uint16_t frame_encode_body(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
-  put_header(raw, id, seq);
-  return cobs_encode(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out);
-}
-
-uint8_t frame_close(uint8_t* out, uint16_t body, uint32_t crc) {
-  frame_put_check(out + body, crc);
-  out[body + proto::kCheckLen] = 0;
-  return static_cast<uint8_t>(body + proto::kCheckLen + 1);
-}
-
-uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len) {
-  if (len > proto::kMaxPayload) return 0;
-  static_assert(proto::kMaxRawFrame < 254, "a frame is one COBS run long at most (cobs_encode_crc32's one pass)");
   // One pass: COBS, and the CRC over its output (the bytes the wire carries) as it is written.
-  put_header(raw, id, seq);
   uint32_t c = 0xFFFFFFFFul;
   const uint16_t enc = cobs_encode_crc32(raw, static_cast<uint16_t>(proto::kHeaderLen + len), out, &c);
-  return frame_close(out, enc, ~c);
+  frame_put_check(out + enc, ~c);
+  out[enc + proto::kCheckLen] = 0;
+  return static_cast<uint8_t>(enc + proto::kCheckLen + 1);
 }
 
 FrameDecoder::Result FrameDecoder::push(uint8_t byte) {

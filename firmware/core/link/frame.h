@@ -20,13 +20,6 @@ uint8_t frame_encode(uint8_t* out, uint8_t id, uint16_t seq, const uint8_t* payl
 // senders use: the message is packed once, where the frame needs it.
 uint8_t frame_encode_raw(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len);
 
-// frame_encode_raw in two halves, for a sender that computes the check later (Link's stream
-// frames in pieces): the header written and the body COBS-encoded into out, its length
-// returned; then, with the CRC-32 of out[0..body), the check and the delimiter behind it, the
-// whole length on the wire returned.
-uint16_t frame_encode_body(uint8_t* out, uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len);
-uint8_t frame_close(uint8_t* out, uint16_t body, uint32_t crc);
-
 // The most bytes a frame with len payload bytes takes on the wire (COBS worst case, check,
 // delimiter).
 // cobs_max_encoded without its division (~100 cycles on the AVR): header and payload are at

@@ -1,8 +1,6 @@
 // link.cpp — duplicate filter, bad-frame accounting and the transmit path of the link.
 #include "core/link/link.h"
 
-#include "core/crc32.h"
-
 namespace synhand {
 
 const Link::Seen* Link::find(uint16_t seq, uint8_t id) const {
@@ -58,7 +56,6 @@ uint8_t* Link::claim(uint8_t len, uint16_t reserve) {
 }
 
 bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply) {
-  tx_finish();  // a frame in pieces goes out first, whole
   const uint16_t reserve = is_reply ? 0 : kReplyReserve;
   // Where the longest frame of this length fits with the reserve behind it, the frame is
   // encoded and checked straight into the transmit buffer (no copy); the exact length decides
@@ -80,42 +77,6 @@ __attribute__((noinline)) bool Link::send_copied(uint8_t id, uint16_t seq, uint8
   }
   hal_.serial_write(wire, n);
   return true;
-}
-
-bool Link::start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace) {
-  tx_finish();
-  if (uint8_t* out = claim(len, kReplyReserve)) {
-    job_body_ = static_cast<uint8_t>(frame_encode_body(out, id, seq, raw, len));
-    job_out_ = out;
-    job_crc_ = 0xFFFFFFFFul;
-    job_done_ = 0;
-    job_trace_ = trace;
-    return true;
-  }
-  const bool sent = send(id, seq, raw, len, false);  // no room to claim: whole, or dropped and counted
-  if (trace) hal_.trace(HAL_TRACE_STREAM_FRAME_DONE);
-  return sent;
-}
-
-bool Link::tx_step() {
-  if (!job_out_) return false;
-  const uint8_t trace = job_trace_;
-  if (trace) hal_.trace(trace);
-  uint8_t n = static_cast<uint8_t>(job_body_ - job_done_);
-  if (n > kTxPieceBytes) n = kTxPieceBytes;
-  job_crc_ = crc32_update(job_crc_, job_out_ + job_done_, n);
-  job_done_ = static_cast<uint8_t>(job_done_ + n);
-  const bool last = job_done_ == job_body_;
-  if (last) {
-    uint8_t* const out = job_out_;
-    job_out_ = 0;  // before the commit: nothing may step a frame already queued
-    hal_.serial_tx_commit(frame_close(out, job_body_, ~job_crc_));
-  }
-  if (trace) {
-    hal_.trace(static_cast<uint8_t>(trace + 1));
-    if (last) hal_.trace(HAL_TRACE_STREAM_FRAME_DONE);
-  }
-  return last;
 }
 
 }  // namespace synhand

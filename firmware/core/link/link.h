@@ -29,13 +29,8 @@ class Link {
   // Bytes of transmit buffer kept free for replies when deciding whether a stream frame fits.
   static const uint8_t kReplyReserve = 40;
 
-  // A stream frame sent in pieces (start_stream_framed) has its check computed this many
-  // encoded bytes at a time by tx_step(): about 0.5 k cycles (30 µs) a piece on the board.
-  static const uint8_t kTxPieceBytes = 16;
-
   explicit Link(Hal& hal)
-      : hal_(hal), last_rx_us_(0), rx_seen_(false), dedup_next_(0), job_out_(0), job_crc_(0), job_body_(0),
-        job_done_(0), job_trace_(0) {
+      : hal_(hal), last_rx_us_(0), rx_seen_(false), dedup_next_(0) {
     stats_ = LinkStats();
     for (uint8_t i = 0; i < proto::kDedupWindow; ++i) dedup_[i].valid = false;
   }
@@ -59,11 +54,13 @@ class Link {
         continue;
       }
       got = true;
+      hal_.trace(HAL_TRACE_COMMAND_BEGIN);
       ++stats_.rx_frames;
       last_rx_us_ = now_us;
       rx_seen_ = true;
       ctx.frame_received(now_us);
       handle(ctx, rx_.id(), rx_.seq(), rx_.payload(), rx_.payload_len());
+      hal_.trace(HAL_TRACE_COMMAND_END);
       if (one_frame) break;
     }
     return got;
@@ -101,36 +98,14 @@ class Link {
   }
 
   // The same frame sent whole, encoded and checked in one pass (frame_encode_raw), as
-  // send_stream does.
+  // send_stream does: a telemetry frame costs about 2.9 k cycles on the board, an accel_bulk
+  // frame up to 5 k (the caller sends it where that fits between the ticks).
   template <class M>
   bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
     if (wire_layout<M>()) return send(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, false);
     uint8_t raw[proto::kHeaderLen + M::kLen];
     f.m.pack(raw + proto::kHeaderLen);
     return send(M::kId, counter++, raw, M::kLen, false);
-  }
-
-  // A stream frame sent in pieces, so that a long one never holds up the control tick: the
-  // header and the COBS body go into the transmit buffer now, and tx_step() computes the check
-  // a piece at a time and queues the frame with the last one. The caller steps it between ticks
-  // while tx_pending(); any other frame sent meanwhile (a reply, an event, the next stream
-  // frame) first completes it, so frames never interleave on the wire. Where the HAL has no
-  // room to claim, the frame is sent whole at once. trace: a HalTrace begin code whose span
-  // (code, code + 1) marks each later piece, and HAL_TRACE_STREAM_FRAME_DONE the frame's end
-  // (the caller marks the start); 0 for none.
-  template <class M>
-  bool start_stream_framed(Framed<M>& f, uint16_t& counter, uint8_t trace = 0) {
-    if (wire_layout<M>()) return start(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, trace);
-    uint8_t raw[proto::kHeaderLen + M::kLen];  // read by start() only: the body is encoded there
-    f.m.pack(raw + proto::kHeaderLen);
-    return start(M::kId, counter++, raw, M::kLen, trace);
-  }
-  bool tx_pending() const { return job_out_ != 0; }
-  // One piece of the pending frame; true when the frame was queued with it.
-  bool tx_step();
-  // The rest of the pending frame, now.
-  void tx_finish() {
-    while (job_out_) tx_step();
   }
 
   // A new host session: none of the commands remembered are retransmissions of its commands.
@@ -187,7 +162,6 @@ class Link {
   // raw: the packed payload at raw + kHeaderLen, with room for the header and the CRC around it.
   bool send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply);
   bool send_copied(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint16_t reserve);
-  bool start(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, uint8_t trace);
   // Room in the transmit buffer for the longest frame of len payload bytes, in place, with
   // `reserve` bytes free behind it; nullptr when there is not, or the HAL has no such room.
   uint8_t* claim(uint8_t len, uint16_t reserve);
@@ -199,13 +173,6 @@ class Link {
   bool rx_seen_;
   Seen dedup_[proto::kDedupWindow];
   uint8_t dedup_next_;
-  // The stream frame in pieces: its claim in the transmit buffer (0: none), the CRC register
-  // over the body bytes done so far, the body's length.
-  uint8_t* job_out_;
-  uint32_t job_crc_;
-  uint8_t job_body_;
-  uint8_t job_done_;
-  uint8_t job_trace_;
 };
 
 }  // namespace synhand
