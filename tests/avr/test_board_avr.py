@@ -160,10 +160,13 @@ def test_marker_build_reports_cycle_statistics(simavr_url, simavr_hand):
     spans = th["markers"]["spans"]
     sim_s = th["markers"]["elapsed_cycles"] / 16e6
     assert spans["tick"]["count"] == pytest.approx(1000 * sim_s, rel=0.05)
-    # A frame is timed piece by piece (its snapshot, fields, body, check) and as a whole.
+    # A frame is timed piece by piece (its snapshot at the tick, the frame between the ticks) and
+    # as a whole.
     assert spans["telemetry_frame"]["count"] == pytest.approx(500 * sim_s, rel=0.1)
-    assert spans["telemetry"]["count"] >= 4 * spans["telemetry_frame"]["count"]
-    assert spans["telemetry"]["max"] < spans["telemetry_frame"]["mean"] < 16000
+    assert abs(spans["telemetry"]["count"] - 2 * spans["telemetry_frame"]["count"]) <= 2
+    assert spans["telemetry"]["mean"] < spans["telemetry_frame"]["mean"] < 16000
+    # Each valid command's handler and reply (the heartbeats, set_telemetry) as a span of its own.
+    assert spans["command"]["count"] > 0 and spans["command"]["max"] < 16000
     assert 0 < spans["tick"]["mean"] < 16000
     assert spans["adc"]["count"] > 15000 * sim_s
     assert th["ram"]["free_at_lowest"] > 0
