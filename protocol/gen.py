@@ -520,6 +520,20 @@ def emit_cpp(spec: dict) -> str:
     w("  }")
     w("}")
     w("")
+    w("// What the elements of a parameter are (its `index` kind): none for a scalar or an unknown id.")
+    w("enum ConfigIndex : uint8_t { CONFIG_INDEX_NONE = 0, CONFIG_INDEX_DC_CHANNEL, CONFIG_INDEX_SERVO_CHANNEL, "
+      "CONFIG_INDEX_ACCEL_AXIS };")
+    w("inline ConfigIndex config_index(uint8_t param) {")
+    w("  switch (param) {")
+    kinds = {"dc_channel": "CONFIG_INDEX_DC_CHANNEL", "servo_channel": "CONFIG_INDEX_SERVO_CHANNEL",
+             "accel_axis": "CONFIG_INDEX_ACCEL_AXIS"}
+    for i, p in enumerate(spec["config"]):
+        if p.get("index"):
+            w(f"    case {i}: return {kinds[p['index']]};")
+    w("    default: return CONFIG_INDEX_NONE;")
+    w("  }")
+    w("}")
+    w("")
     w("// The default of a parameter (every element of a per-joint parameter has the same).")
     w("inline float config_default(uint8_t param) {")
     w("  switch (param) {")

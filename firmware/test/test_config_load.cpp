@@ -135,3 +135,102 @@ TEST_CASE("a NaN converted to fixed point stays within the bounds it was given")
   CHECK(round_sat32(NAN, -100, 100) == -100);
   CHECK(round_sat32(2.6f, 1, 100) == 3);
 }
+
+namespace {
+// The thumb board (3 DC joints, a servo, the accelerometers) with config element (param, index)
+// at value: set by set_config right after boot (`stored` false), or stored in its EEPROM before
+// it booted, so that begin() configured every module from it. Then its joints held in position
+// and torque mode, telemetry and the accelerometers streaming, for 80 ms: returns its stream
+// frames' payloads and the servo pulses.
+std::vector<std::vector<uint8_t>> with_config(uint8_t param, uint8_t index, float value, bool stored) {
+  proto::Config c;
+  proto::config_defaults(c);
+  float* v;
+  float lo, hi;
+  REQUIRE(proto::config_ref(c, param, index, &v, &lo, &hi));
+  *v = value;
+  BoardBench b(proto::ROLE_THUMB, 3, 1, HAL_RESET_POWER_ON, [&](FakeHal& hal) {
+    if (stored) store(hal, &c, sizeof c, proto::kConfigLayoutVersion);
+  });
+  uint16_t seq = 1;
+  if (!stored) {
+    proto::SetConfig sc;
+    sc.param = param;
+    sc.index = index;
+    sc.value = value;
+    b.send(sc, seq++);
+  }
+  b.run(1);
+  REQUIRE(*v == value);
+  proto::SetTelemetry tel;
+  tel.rate_hz = 500;
+  b.send(tel, seq++);
+  proto::SetAccelStream acc;
+  acc.on = 1;
+  b.send(acc, seq++);
+  proto::SetMode pos;
+  pos.mask = 0x3;
+  pos.mode = proto::MODE_POSITION;
+  b.send(pos, seq++);
+  proto::SetMode tq;
+  tq.mask = 0x4;
+  tq.mode = proto::MODE_TORQUE;
+  b.send(tq, seq++);
+  proto::SetPosition sp;
+  memset(&sp, 0, sizeof sp);
+  sp.mask = 0x13;
+  sp.target[0] = 3000;
+  sp.target[1] = -2000;
+  sp.target[4] = 9000;
+  b.send(sp, seq++);
+  proto::SetTorque st;
+  memset(&st, 0, sizeof st);
+  st.mask = 0x4;
+  st.torque[2] = 200;
+  b.send(st, seq++);
+  for (uint8_t j = 0; j < 3; ++j) b.hal.cur_adc[j] = static_cast<uint16_t>(60 + 40 * j);
+  std::vector<std::vector<uint8_t>> got;
+  for (int ms = 0; ms < 80; ++ms) {
+    for (uint8_t j = 0; j < 3; ++j) b.hal.enc[j] += 1 + j;  // the joints turn
+    for (const Sent& s : b.run(1))
+      if (s.id == proto::Telemetry::kId || s.id == proto::AccelBulk::kId) got.push_back(s.payload);
+  }
+  got.push_back(std::vector<uint8_t>(reinterpret_cast<const uint8_t*>(b.hal.servo_us),
+                                     reinterpret_cast<const uint8_t*>(b.hal.servo_us) + sizeof b.hal.servo_us));
+  return got;
+}
+}  // namespace
+
+TEST_CASE("set_config of any parameter does what configuring every module from the config would") {
+  // set_config reconfigures only the modules that read what it changed (Firmware::apply_config_of);
+  // every parameter and element, at a value off its default, against the same config applied to
+  // every module (stored, and loaded at boot).
+  int elements = 0, differ = 0;
+  proto::Config probe;
+  proto::config_defaults(probe);
+  float* v;
+  float lo, hi;
+  for (uint8_t p = 0; proto::config_ref(probe, p, 0, &v, &lo, &hi); ++p) {
+    if (p == proto::CFG_TELEMETRY_RATE) continue;  // the rate after boot: set_telemetry sets the present one
+    for (uint8_t i = 0; proto::config_ref(probe, p, i, &v, &lo, &hi); ++i) {
+      float value;
+      if (!proto::config_value_ok(p, lo + 0.5f, lo, hi)) {
+        value = *v + 1.0f <= hi ? *v + 1.0f : *v - 1.0f;  // an enum: another whole value
+      } else {
+        value = *v != 0.0f ? *v * 1.25f : lo + 0.1f * (hi - lo);
+        if (value > hi) value = *v * 0.8f;
+      }
+      INFO("param ", static_cast<int>(p), " default ", *v, " value ", value);
+      REQUIRE(proto::config_value_ok(p, value, lo, hi));
+      ++elements;
+      const std::vector<std::vector<uint8_t>> scoped = with_config(p, i, value, false);
+      CHECK(scoped.size() > 40);  // telemetry and accel frames came
+      if (scoped != with_config(p, i, value, true)) {
+        ++differ;
+        MESSAGE("param ", static_cast<int>(p), " index ", static_cast<int>(i));
+      }
+    }
+  }
+  CHECK(elements > 60);
+  CHECK(differ == 0);
+}

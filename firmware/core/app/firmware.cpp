@@ -153,42 +153,48 @@ void Firmware::begin() {
 }
 
 void Firmware::apply_config() {
-  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) {
-    JointConfig c = joint_config_defaults();
-    c.counts_per_rad = cfg_.counts_per_rad[j];
-    c.pos_min_rad = cfg_.pos_min[j];
-    c.pos_max_rad = cfg_.pos_max[j];
-    c.pos_kp = cfg_.pos_kp[j];
-    c.pos_ki = cfg_.pos_ki[j];
-    c.pos_kd = cfg_.pos_kd[j];
-    c.cur_kp = cfg_.cur_kp[j];
-    c.cur_ki = cfg_.cur_ki[j];
-    c.current_limit_a = cfg_.current_limit[j];
-    c.current_filter = static_cast<uint8_t>(cfg_.current_filter);
-    c.current_filter_len = static_cast<uint8_t>(cfg_.current_filter_len);
-    c.torque.i0_a = cfg_.torque_i0;
-    c.torque.k_a_per_nm = cfg_.torque_k;
-    c.torque.deadzone_nm = cfg_.torque_deadzone;
-    c.torque.saturation_nm = cfg_.torque_saturation;
-    joints_[j].configure(c);
-    if (cfg_.counts_per_rad[j] != counts_per_rad_[j]) {
-      // A new encoder scale must not move the joint: keep the position it had (restored from
-      // the journal, or homed) at the encoder's present count.
-      counts_per_rad_[j] = cfg_.counts_per_rad[j];
-      if (j < info_.n_dc) joints_[j].set_position(joints_[j].position(), hal_.encoder_count(j));
-    }
+  for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) apply_joint_config(j);
+  apply_board_config();
+  for (uint8_t a = 0; a < proto::kAccelAxes; ++a) apply_accel_config(a);
+  for (uint8_t s = 0; s < proto::kMaxServos; ++s) apply_servo_config(s);
+}
 
-    ThermalConfig t = thermal_config_defaults();
-    t.i_cont_a = cfg_.thermal_i_cont[j];
-    t.tau_s = cfg_.thermal_tau[j];
-    thermal_[j].configure(t);
-
-    EncoderCheckConfig e = encoder_check_config_defaults();
-    e.pwm_threshold = static_cast<int16_t>(cfg_.encoder_fault_pwm);
-    e.time_ms = static_cast<uint16_t>(cfg_.encoder_fault_time * 1000.0f + 0.5f);
-    e.stall_current_ma = stall_current_ma(cfg_.torque_i0, cfg_.torque_k);
-    encoder_check_[j].configure(e);
+namespace {
+// The scalars apply_joint_config reads (the rest of them only apply_board_config does).
+bool read_by_joints(uint8_t param) {
+  switch (param) {
+    case proto::CFG_TORQUE_I0:
+    case proto::CFG_TORQUE_K:
+    case proto::CFG_TORQUE_DEADZONE:
+    case proto::CFG_TORQUE_SATURATION:
+    case proto::CFG_CURRENT_FILTER:
+    case proto::CFG_CURRENT_FILTER_LEN:
+    case proto::CFG_ENCODER_FAULT_PWM:
+    case proto::CFG_ENCODER_FAULT_TIME:
+      return true;
+    default:
+      return false;
   }
+}
+}  // namespace
+
+void Firmware::apply_config_of(uint8_t param, uint8_t index) {
+  // Only the modules that read what set_config changed: one joint's (about 38 k cycles, where
+  // every module took 184 k: 11.5 ms without a tick), one servo's, one axis's, the board's own,
+  // every joint's for the scalars they share (tests: test_config_load.cpp).
+  switch (proto::config_index(param)) {
+    case proto::CONFIG_INDEX_DC_CHANNEL: apply_joint_config(index); break;
+    case proto::CONFIG_INDEX_SERVO_CHANNEL: apply_servo_config(index); break;
+    case proto::CONFIG_INDEX_ACCEL_AXIS: apply_accel_config(index); break;
+    default:
+      if (read_by_joints(param))
+        for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) apply_joint_config(j);
+      apply_board_config();
+      break;
+  }
+}
+
+void Firmware::apply_board_config() {
   LinkWatchdogConfig w;
   w.timeout_ms = static_cast<uint32_t>(cfg_.link_timeout * 1000.0f + 0.5f);
   w.action = static_cast<uint8_t>(cfg_.safe_state);
@@ -202,17 +208,56 @@ void Firmware::apply_config() {
   const uint16_t every = ticks_for_rate(cfg_.accel_rate);
   accel_period_us_ = static_cast<uint32_t>(every) * kTickUs;
   sched_.set_task_every(task_accel_, accel_on_ ? every : 0);
-  for (uint8_t a = 0; a < proto::kAccelAxes; ++a) {
-    accel_zero_q4_[a] = static_cast<int32_t>(cfg_.accel_zero[a] * 16.0f);
-    accel_scale_q12_[a] = static_cast<int32_t>(cfg_.accel_scale[a] * 100.0f * 4096.0f);
+}
+
+void Firmware::apply_joint_config(uint8_t j) {
+  JointConfig c = joint_config_defaults();
+  c.counts_per_rad = cfg_.counts_per_rad[j];
+  c.pos_min_rad = cfg_.pos_min[j];
+  c.pos_max_rad = cfg_.pos_max[j];
+  c.pos_kp = cfg_.pos_kp[j];
+  c.pos_ki = cfg_.pos_ki[j];
+  c.pos_kd = cfg_.pos_kd[j];
+  c.cur_kp = cfg_.cur_kp[j];
+  c.cur_ki = cfg_.cur_ki[j];
+  c.current_limit_a = cfg_.current_limit[j];
+  c.current_filter = static_cast<uint8_t>(cfg_.current_filter);
+  c.current_filter_len = static_cast<uint8_t>(cfg_.current_filter_len);
+  c.torque.i0_a = cfg_.torque_i0;
+  c.torque.k_a_per_nm = cfg_.torque_k;
+  c.torque.deadzone_nm = cfg_.torque_deadzone;
+  c.torque.saturation_nm = cfg_.torque_saturation;
+  joints_[j].configure(c);
+  if (cfg_.counts_per_rad[j] != counts_per_rad_[j]) {
+    // A new encoder scale must not move the joint: keep the position it had (restored from
+    // the journal, or homed) at the encoder's present count.
+    counts_per_rad_[j] = cfg_.counts_per_rad[j];
+    if (j < info_.n_dc) joints_[j].set_position(joints_[j].position(), hal_.encoder_count(j));
   }
-  for (uint8_t s = 0; s < proto::kMaxServos; ++s) {
-    ServoCalibration c = servo_calibration_defaults();
-    c.pulse_at_zero_us = cfg_.servo_us_zero[s];
-    c.us_per_rad = cfg_.servo_us_per_rad[s];
-    servo_map_[s].configure(c);
-    if (s < info_.n_servo) apply_servo(s);
-  }
+
+  ThermalConfig t = thermal_config_defaults();
+  t.i_cont_a = cfg_.thermal_i_cont[j];
+  t.tau_s = cfg_.thermal_tau[j];
+  thermal_[j].configure(t);
+
+  EncoderCheckConfig e = encoder_check_config_defaults();
+  e.pwm_threshold = static_cast<int16_t>(cfg_.encoder_fault_pwm);
+  e.time_ms = static_cast<uint16_t>(cfg_.encoder_fault_time * 1000.0f + 0.5f);
+  e.stall_current_ma = stall_current_ma(cfg_.torque_i0, cfg_.torque_k);
+  encoder_check_[j].configure(e);
+}
+
+void Firmware::apply_servo_config(uint8_t s) {
+  ServoCalibration c = servo_calibration_defaults();
+  c.pulse_at_zero_us = cfg_.servo_us_zero[s];
+  c.us_per_rad = cfg_.servo_us_per_rad[s];
+  servo_map_[s].configure(c);
+  if (s < info_.n_servo) apply_servo(s);
+}
+
+void Firmware::apply_accel_config(uint8_t a) {
+  accel_zero_q4_[a] = static_cast<int32_t>(cfg_.accel_zero[a] * 16.0f);
+  accel_scale_q12_[a] = static_cast<int32_t>(cfg_.accel_scale[a] * 100.0f * 4096.0f);
 }
 
 void Firmware::apply_servo(uint8_t s) {
@@ -607,7 +652,7 @@ uint8_t Firmware::on(const proto::SetConfig& m) {
   if (saving_) return proto::ERROR_BUSY;  // the stored CRC covers the bytes as they are written
   const uint8_t e = proto::config_set(cfg_, m.param, m.index, m.value);
   if (e != proto::ERROR_NONE) { nack_detail_ = m.param; return e; }
-  apply_config();
+  apply_config_of(m.param, m.index);
   return proto::ERROR_NONE;
 }
 

@@ -76,7 +76,12 @@ class Firmware {
 
  private:
   void tick(uint32_t now_us);
-  void apply_config();
+  void apply_config();                                   // every module from cfg_
+  void apply_config_of(uint8_t param, uint8_t index);    // the modules that read this parameter
+  void apply_joint_config(uint8_t j);
+  void apply_board_config();
+  void apply_servo_config(uint8_t s);
+  void apply_accel_config(uint8_t a);
   void apply_servo(uint8_t s);
   void check_faults(uint32_t now_us);
   void enter_safe_state();

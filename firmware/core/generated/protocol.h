@@ -1229,6 +1229,29 @@ inline bool config_ref(Config& c, uint8_t param, uint8_t index, float** value, f
   }
 }
 
+// What the elements of a parameter are (its `index` kind): none for a scalar or an unknown id.
+enum ConfigIndex : uint8_t { CONFIG_INDEX_NONE = 0, CONFIG_INDEX_DC_CHANNEL, CONFIG_INDEX_SERVO_CHANNEL, CONFIG_INDEX_ACCEL_AXIS };
+inline ConfigIndex config_index(uint8_t param) {
+  switch (param) {
+    case 0: return CONFIG_INDEX_DC_CHANNEL;
+    case 1: return CONFIG_INDEX_DC_CHANNEL;
+    case 2: return CONFIG_INDEX_DC_CHANNEL;
+    case 3: return CONFIG_INDEX_DC_CHANNEL;
+    case 4: return CONFIG_INDEX_DC_CHANNEL;
+    case 5: return CONFIG_INDEX_DC_CHANNEL;
+    case 6: return CONFIG_INDEX_DC_CHANNEL;
+    case 7: return CONFIG_INDEX_DC_CHANNEL;
+    case 8: return CONFIG_INDEX_DC_CHANNEL;
+    case 18: return CONFIG_INDEX_SERVO_CHANNEL;
+    case 19: return CONFIG_INDEX_SERVO_CHANNEL;
+    case 20: return CONFIG_INDEX_ACCEL_AXIS;
+    case 21: return CONFIG_INDEX_ACCEL_AXIS;
+    case 23: return CONFIG_INDEX_DC_CHANNEL;
+    case 24: return CONFIG_INDEX_DC_CHANNEL;
+    default: return CONFIG_INDEX_NONE;
+  }
+}
+
 // The default of a parameter (every element of a per-joint parameter has the same).
 inline float config_default(uint8_t param) {
   switch (param) {
