@@ -1,6 +1,8 @@
 // test_protocol.cpp — the board's framing against the golden vectors, the published CRC-32
 // check value, and COBS edge cases; the link's duplicate filter and error replies.
 #include "doctest_include.h"
+
+#include "crc32_reference.h"
 #include <string.h>
 
 #include <algorithm>
@@ -48,17 +50,6 @@ std::vector<uint8_t> frame(uint8_t id, uint16_t seq, const uint8_t* p, uint8_t n
 
 }  // namespace
 
-namespace {
-// CRC-32/ISO-HDLC a bit at a time, straight from its definition: the reference the table is held to.
-uint32_t crc32_bitwise(const uint8_t* p, size_t n) {
-  uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    c ^= p[i];
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? (c >> 1) ^ 0xEDB88320u : c >> 1;
-  }
-  return ~c;
-}
-}  // namespace
 
 TEST_CASE("CRC-32/ISO-HDLC matches its published check value and a bit-at-a-time reference") {
   const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};

@@ -2,12 +2,10 @@
 // the chip (under simavr) against the compiler's own 64-bit product: edge values, every 16-bit
 // a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
 // USART0, then sleeps. Built and run by tests/avr/test_asm_on_chip_avr.py.
-#include <avr/interrupt.h>
-#include <avr/io.h>
-#include <avr/sleep.h>
 #include <stdint.h>
 #include <stdio.h>
 
+#include "chip_check.h"
 #include "core/control/fixed_point.h"
 
 using synhand::mul16x32;
@@ -15,21 +13,7 @@ using synhand::mulu16x32;
 
 namespace {
 
-int put(char c, FILE*) {
-  while (!(UCSR0A & (1 << UDRE0))) {
-  }
-  UDR0 = c;
-  return 0;
-}
-FILE out;
-
-uint32_t state = 0x12345678u;
-uint32_t next() {  // xorshift32
-  state ^= state << 13;
-  state ^= state >> 17;
-  state ^= state << 5;
-  return state;
-}
+chip_check::XorShift32 next(0x12345678u);
 
 // Laundered through volatile, so the compiler cannot fold or narrow the reference.
 volatile int16_t va;
@@ -47,7 +31,7 @@ bool check(int16_t a, int32_t b) {
   const int32_t wantu = static_cast<int32_t>(static_cast<uint32_t>(static_cast<uint64_t>(vu) * static_cast<uint32_t>(vb)));
   n += 2;
   if (got == want && gotu == wantu) return true;
-  fprintf(&out, "FAIL a=%d b=%ld mul16x32=%ld want %ld mulu16x32=%ld want %ld\n", a, static_cast<long>(b),
+  fprintf(chip_check::out(), "FAIL a=%d b=%ld mul16x32=%ld want %ld mulu16x32=%ld want %ld\n", a, static_cast<long>(b),
           static_cast<long>(got), static_cast<long>(want), static_cast<long>(gotu), static_cast<long>(wantu));
   return false;
 }
@@ -73,11 +57,6 @@ bool run() {
 }  // namespace
 
 int main() {
-  UCSR0B = 1 << TXEN0;
-  fdev_setup_stream(&out, put, nullptr, _FDEV_SETUP_WRITE);
-  if (run()) fprintf(&out, "PASS %lu\n", static_cast<unsigned long>(n));
-  cli();
-  sleep_cpu();
-  for (;;) {
-  }
+  const bool passed = run();  // before n is read
+  chip_check::finish(passed, n);
 }

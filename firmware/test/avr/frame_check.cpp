@@ -5,43 +5,19 @@
 // crc32_update over its output, on inputs of every length to 300 bytes with zeros from none to
 // all, and runs of 254 non-zero bytes. Prints "PASS <n>" or the first failure on USART0, then
 // sleeps. Built and run by tests/avr/test_asm_on_chip_avr.py.
-#include <avr/interrupt.h>
-#include <avr/io.h>
-#include <avr/sleep.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "../crc32_reference.h"
+#include "chip_check.h"
 #include "core/crc32.h"
 #include "core/link/cobs.h"
 #include "core/link/frame.h"
 
 namespace {
 
-int put(char c, FILE*) {
-  while (!(UCSR0A & (1 << UDRE0))) {
-  }
-  UDR0 = c;
-  return 0;
-}
-FILE out;
-
-uint32_t state = 0x2468ACE1u;
-uint32_t next() {  // xorshift32
-  state ^= state << 13;
-  state ^= state >> 17;
-  state ^= state << 5;
-  return state;
-}
-
-uint32_t crc32_bitwise(const uint8_t* d, uint16_t n) {
-  uint32_t c = 0xFFFFFFFFul;
-  for (uint16_t i = 0; i < n; ++i) {
-    c ^= d[i];
-    for (uint8_t k = 0; k < 8; ++k) c = (c & 1u) ? (c >> 1) ^ 0xEDB88320ul : c >> 1;
-  }
-  return ~c;
-}
+chip_check::XorShift32 next(0x2468ACE1u);
 
 const uint16_t kMax = 520;
 uint8_t in[kMax];
@@ -57,7 +33,7 @@ bool check(uint16_t n, uint32_t seed) {
   const uint16_t kg = synhand::cobs_encode_crc32(in, n, got, &c);
   ++n_checked;
   if (kg == k && c == want_crc && memcmp(got, want, k) == 0 && got[k] == 0xA5) return true;
-  fprintf(&out, "FAIL cobs_encode_crc32 n=%u len %u want %u crc %08lx want %08lx\n", n, kg, k,
+  fprintf(chip_check::out(), "FAIL cobs_encode_crc32 n=%u len %u want %u crc %08lx want %08lx\n", n, kg, k,
           static_cast<unsigned long>(c), static_cast<unsigned long>(want_crc));
   return false;
 }
@@ -70,7 +46,7 @@ bool check_groups(uint32_t crc) {
   synhand::frame_put_check(got_g, crc);
   ++n_checked;
   if (memcmp(got_g, want_g, 5) == 0 && got_g[5] == 0xA5) return true;
-  fprintf(&out, "FAIL frame_put_check %08lx\n", static_cast<unsigned long>(crc));
+  fprintf(chip_check::out(), "FAIL frame_put_check %08lx\n", static_cast<unsigned long>(crc));
   return false;
 }
 
@@ -82,7 +58,7 @@ bool run() {
     if (!check_groups(next())) return false;
   static const uint8_t kCheck[] = "123456789";
   if (synhand::crc32(kCheck, 9) != 0xCBF43926ul) {
-    fprintf(&out, "FAIL crc32 check value\n");
+    fprintf(chip_check::out(), "FAIL crc32 check value\n");
     return false;
   }
   // crc32 against the bitwise definition, every length to 300
@@ -90,7 +66,7 @@ bool run() {
     for (uint16_t i = 0; i < n; ++i) in[i] = static_cast<uint8_t>(next());
     ++n_checked;
     if (synhand::crc32(in, n) != crc32_bitwise(in, n)) {
-      fprintf(&out, "FAIL crc32 n=%u\n", n);
+      fprintf(chip_check::out(), "FAIL crc32 n=%u\n", n);
       return false;
     }
   }
@@ -123,11 +99,6 @@ bool run() {
 }  // namespace
 
 int main() {
-  UCSR0B = 1 << TXEN0;
-  fdev_setup_stream(&out, put, nullptr, _FDEV_SETUP_WRITE);
-  if (run()) fprintf(&out, "PASS %lu\n", static_cast<unsigned long>(n_checked));
-  cli();
-  sleep_cpu();
-  for (;;) {
-  }
+  const bool passed = run();  // before n_checked is read
+  chip_check::finish(passed, n_checked);
 }
