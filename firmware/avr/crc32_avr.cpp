@@ -58,7 +58,8 @@ uint32_t crc32_update(uint32_t c, const uint8_t* data, uint16_t n) {
 // cobs_encode's output (core/link/cobs.cpp, Cheshire & Baker) with the CRC register run over it
 // on the way, in one pass. A block's length is counted first (7 cycles a byte: ld, a test for
 // zero, the count), so its code byte, which the wire carries before the block, goes through the
-// CRC first; then each byte is copied and stepped (24 cycles), about 40 cycles a block besides.
+// CRC first; then each byte is copied and stepped (24 cycles), about 40 cycles a block besides
+// (30 for the empty block of a zero after a zero).
 // Two passes, COBS and then the CRC over its output, took 13 + 27 a byte and 20 a block. A frame
 // is shorter than 254 bytes (proto::kMaxRawFrame), so no block ends for its length alone: the
 // encoder counts in 8 bits and leaves longer inputs to the two passes.
@@ -75,10 +76,20 @@ uint16_t cobs_encode_crc32(const uint8_t* in, uint16_t n, uint8_t* out, uint32_t
   const uint8_t four = 4;
   __asm__ __volatile__(
       "movw r28, %[o]\n\t"                  // Y writes the output (X reads, Z looks up)
-      "0:\n\t"                             // a block: its run of non-zero bytes
-      "movw r30, %[p]\n\t"
+      "0:\n\t"                             // a block
+      "tst  %[left]\n\t"
+      "brne 8f\n\t"
+      "rjmp 6f\n\t"                        // (branches reach 64 words: the steps are longer)
+      "8:\n\t"
+      "ld   %[t], X\n\t"
+      "tst  %[t]\n\t"
+      "brne 9f\n\t"
+      "rjmp 5f\n\t"
+      "9:\n\t"
+      "movw r30, %[p]\n\t"                 // its run of non-zero bytes, counted from its second
+      "adiw r30, 1\n\t"
       "mov  %[cnt], %[left]\n\t"
-      "tst  %[cnt]\n\t"
+      "dec  %[cnt]\n\t"
       "breq 2f\n\t"
       "1:\n\t"
       "ld   %[t], Z+\n\t"
@@ -88,30 +99,35 @@ uint16_t cobs_encode_crc32(const uint8_t* in, uint16_t n, uint8_t* out, uint32_t
       "brne 1b\n\t"
       "2:\n\t"
       "mov  %[m], %[left]\n\t"
-      "sub  %[m], %[cnt]\n\t"              // the run: what was left less what was not counted
+      "sub  %[m], %[cnt]\n\t"              // the run: what was left less what follows it
       "mov  %[left], %[cnt]\n\t"           // what follows it: its zero first, if any
       "mov  %[t], %[m]\n\t"
       "inc  %[t]\n\t"                      // its code byte
       "st   Y+, %[t]\n\t"
       SYNHAND_CRC32_STEP("%[t]")
-      "tst  %[m]\n\t"
-      "breq 4f\n\t"
       "3:\n\t"                             // the run, copied and stepped
       "ld   %[t], X+\n\t"
       "st   Y+, %[t]\n\t"
       SYNHAND_CRC32_STEP("%[t]")
       "dec  %[m]\n\t"
       "brne 3b\n\t"
+      "tst  %[left]\n\t"                   // the input ended with the run
+      "brne 4f\n\t"
+      "rjmp 7f\n\t"
       "4:\n\t"
-      "tst  %[left]\n\t"                   // the input's end
-      "breq 5f\n\t"
       "adiw %[p], 1\n\t"                   // the zero: it ends the block, the wire never has it
       "dec  %[left]\n\t"
-      "brne 0b\n\t"
-      "ldi  %[t], 1\n\t"                   // the input ended with a zero: a last, empty block
+      "rjmp 0b\n\t"
+      "5:\n\t"                             // a zero first: an empty block, code 1
+      "ldi  %[t], 1\n\t"
       "st   Y+, %[t]\n\t"
       SYNHAND_CRC32_STEP("%[t]")
-      "5:\n\t"
+      "rjmp 4b\n\t"
+      "6:\n\t"                             // no input left: the last block, empty (the input
+      "ldi  %[t], 1\n\t"                   // was empty or ended with a zero)
+      "st   Y+, %[t]\n\t"
+      SYNHAND_CRC32_STEP("%[t]")
+      "7:\n\t"
       "clr  __zero_reg__\n\t"
       "movw %[o], r28\n\t"
       : [c] "+r"(c), [left] "+r"(left), [p] "+x"(in), [o] "+r"(o), [m] "=&r"(m), [cnt] "=&r"(cnt), [t] "=&d"(t)

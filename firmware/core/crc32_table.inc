@@ -1,6 +1,6 @@
 // crc32_table.inc — the byte table of CRC-32/ISO-HDLC (reflected poly 0xEDB88320): entry i is the
 // CRC register after shifting byte i through it from 0. Included by firmware/avr/crc32_avr.cpp
-// (in PROGMEM) and firmware/native/crc32_soft.cpp; the tests hold it to a bit-at-a-time reference.
+// and firmware/native/crc32_soft.cpp, in RAM; the tests hold it to a bit-at-a-time reference.
     0x00000000ul, 0x77073096ul, 0xEE0E612Cul, 0x990951BAul,
     0x076DC419ul, 0x706AF48Ful, 0xE963A535ul, 0x9E6495A3ul,
     0x0EDB8832ul, 0x79DCB8A4ul, 0xE0D5E91Eul, 0x97D2D988ul,
