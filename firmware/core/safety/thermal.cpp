@@ -23,7 +23,7 @@ ThermalConfig thermal_config_defaults() {
 
 ThermalModel::ThermalModel()
     : heat_(0), trip_(234375L), warn_(117188L), ceiling_(292969L), slope_q15_(0), inv_icont_q24_(26630), frac_(0), cap_ma_(kNoCap),
-      peak_ma_(1400), span_shift_(10), pct_bytes_(0), pct_recip_q16_(0), pct_heat_(-1), pct_(0), tripped_(false) {
+      peak_ma_(1400), span_shift_(10), pct_bytes_(0), pct_recip_q16_(0), pct_(0), pct_stale_(true), tripped_(false) {
   configure(thermal_config_defaults());
 }
 
@@ -55,7 +55,7 @@ void ThermalModel::configure(const ThermalConfig& c) {
   while (pct_bytes_ < 2 && (trip_ >> (8 * pct_bytes_)) > 52428L) ++pct_bytes_;  // E_trip < 2^31
   const int32_t t = trip_ >> (8 * pct_bytes_);
   pct_recip_q16_ = static_cast<uint32_t>(6553600.0f / static_cast<float>(t > 0 ? t : 1) + 0.5f);
-  pct_heat_ = -1;
+  pct_stale_ = true;
   update_cap();
 }
 
@@ -79,6 +79,7 @@ void ThermalModel::update(int16_t current_abs_ma, uint16_t dt_us) {
   }
   if (h > ceiling_) h = ceiling_;
   heat_ = h;
+  pct_stale_ = true;
   if (heat_ >= trip_) tripped_ = true;
   else if (heat_ < warn_) tripped_ = false;
   if (tripped_ || heat_ >= warn_ || cap_ma_ != kNoCap) update_cap();
@@ -97,8 +98,8 @@ void ThermalModel::update_cap() {
 }
 
 uint8_t ThermalModel::heat_percent() const {
-  if (heat_ == pct_heat_) return pct_;
-  pct_heat_ = heat_;
+  if (!pct_stale_) return pct_;
+  pct_stale_ = false;
   if (heat_ <= 0) return pct_ = 0;  // heat_ <= ceiling_ = 1.25 E_trip
   // E >> 8·pct_bytes_ (<= 2): on the AVR two of its bytes read in place, where a 32-bit shift
   // picked by a switch and a library multiply cost about 90 cycles a joint.

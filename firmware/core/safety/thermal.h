@@ -37,6 +37,7 @@ class ThermalModel {
   void configure(const ThermalConfig& c);
   void reset() {
     heat_ = 0;
+    pct_stale_ = true;
     frac_ = 0;
     tripped_ = false;
     update_cap();
@@ -70,10 +71,10 @@ class ThermalModel {
   uint8_t span_shift_;
   uint8_t pct_bytes_;       // heat_percent(): E >> 8·pct_bytes_ fits 16 bits up to the ceiling
   uint32_t pct_recip_q16_;  // 100 / (E_trip >> 8·pct_bytes_), Q16
-  // The last heat_percent() and the heat it is of (-1: none). The heat moves at its model's rate
-  // (every 2 n_dc ticks, docs/firmware_control.md), telemetry asks up to once a tick.
-  mutable int32_t pct_heat_;
+  // The last heat_percent(), good until the heat is written again. The heat moves at its model's
+  // rate (every 2 n_dc ticks, docs/firmware_control.md), telemetry asks up to once a tick.
   mutable uint8_t pct_;
+  mutable bool pct_stale_;
   bool tripped_;
 };
 
