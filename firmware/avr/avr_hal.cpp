@@ -37,7 +37,7 @@ uint32_t AvrHal::micros() { return ::micros(); }
 int16_t AvrHal::serial_read() { return avr::uart0_read(); }
 uint16_t AvrHal::serial_write(const uint8_t* data, uint16_t n) { return avr::uart0_write(data, n); }
 uint16_t AvrHal::serial_tx_free() { return avr::uart0_tx_free(); }
-uint8_t* AvrHal::serial_tx_claim(uint16_t n) { return avr::uart0_tx_claim(n); }
+uint8_t* AvrHal::serial_tx_claim(uint16_t n, uint16_t spare) { return avr::uart0_tx_claim(n, spare); }
 void AvrHal::serial_tx_commit(uint16_t n) { avr::uart0_tx_commit(n); }
 uint16_t AvrHal::serial_rx_dropped() { return avr::uart0_take_dropped(); }
 

@@ -18,7 +18,7 @@ class AvrHal final : public Hal {
   int16_t serial_read() override;
   uint16_t serial_write(const uint8_t* data, uint16_t n) override;
   uint16_t serial_tx_free() override;
-  uint8_t* serial_tx_claim(uint16_t n) override;
+  uint8_t* serial_tx_claim(uint16_t n, uint16_t spare) override;
   void serial_tx_commit(uint16_t n) override;
   uint16_t serial_rx_dropped() override;
 

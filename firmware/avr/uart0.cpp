@@ -90,8 +90,8 @@ uint16_t uart0_write(const uint8_t* data, uint16_t n) {
   return n;
 }
 
-uint8_t* uart0_tx_claim(uint16_t n) {
-  if (n > kUart0TxClaimMax || n > uart0_tx_free()) return nullptr;
+uint8_t* uart0_tx_claim(uint16_t n, uint16_t spare) {
+  if (n > kUart0TxClaimMax || n + spare > uart0_tx_free()) return nullptr;
   return tx_buf + tx_head;
 }
 

@@ -19,11 +19,12 @@ uint16_t uart0_write(const uint8_t* data, uint16_t n);
 uint16_t uart0_tx_free();
 // Room for n (up to kUart0TxClaimMax, the longest frame) bytes at the transmit ring's head,
 // contiguous: the ring has that many spare bytes past its end, and uart0_tx_commit() moves what
-// landed there to the ring's start. nullptr when fewer than n are free. A sender writes a frame
+// landed there to the ring's start. nullptr when fewer than n + spare are free (spare: what the
+// sender wants left for others, the link's reply reserve). A sender writes a frame
 // there in place instead of building it elsewhere and copying it in (the copy was ~540 cycles
 // for a telemetry frame).
 static const uint16_t kUart0TxClaimMax = synhand::proto::kMaxWireFrame;
-uint8_t* uart0_tx_claim(uint16_t n);
+uint8_t* uart0_tx_claim(uint16_t n, uint16_t spare);
 // Queues the first n bytes of the last claim.
 void uart0_tx_commit(uint16_t n);
 // Bytes lost since the last call (ring full, or a UART overrun when counted; see config.h).

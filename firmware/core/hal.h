@@ -49,11 +49,12 @@ class Hal {
   // Bytes that serial_write() would accept right now.
   virtual uint16_t serial_tx_free() = 0;
   // Room for n bytes in the transmit buffer, contiguous, for a sender that writes a frame in
-  // place instead of copying it in; nullptr when fewer than n are free or the HAL has no such
-  // room (the sender then uses serial_write). Nothing written there is sent before
-  // serial_tx_commit.
-  virtual uint8_t* serial_tx_claim(uint16_t n) {
+  // place instead of copying it in, with at least `spare` bytes more free behind them; nullptr
+  // when fewer than n + spare are free or the HAL has no such room (the sender then uses
+  // serial_write). Nothing written there is sent before serial_tx_commit.
+  virtual uint8_t* serial_tx_claim(uint16_t n, uint16_t spare) {
     (void)n;
+    (void)spare;
     return nullptr;
   }
   // Queues the first n bytes of the last claim (n no more than claimed).

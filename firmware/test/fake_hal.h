@@ -62,8 +62,8 @@ struct FakeHal : public synhand::Hal {
   // Frames written in place (the board's path): filled with a marker so a byte the sender
   // failed to write shows.
   std::vector<uint8_t> claimed;
-  uint8_t* serial_tx_claim(uint16_t n) override {
-    if (n > tx_room) return nullptr;
+  uint8_t* serial_tx_claim(uint16_t n, uint16_t spare) override {
+    if (n + spare > tx_room) return nullptr;
     claimed.assign(n, 0xA5);
     return claimed.data();
   }

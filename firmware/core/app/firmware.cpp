@@ -492,8 +492,8 @@ void Firmware::snapshot_telemetry(uint32_t now_us) {
     }
   }
   t.modes = modes;
-  for (uint8_t s = 0; s < proto::kMaxServos; ++s)
-    t.position[proto::kMaxDcJoints + s] = s < info_.n_servo ? servo_target_[s] : 0;
+  // The servos' targets, 0 for absent servos (set_position refuses them), as they stand.
+  memcpy(t.position + proto::kMaxDcJoints, servo_target_, sizeof servo_target_);
   telemetry_stage_ = TELEMETRY_READY;
 }
 

@@ -50,10 +50,7 @@ void Link::send_nack(uint16_t seq, uint8_t msg, uint8_t error, uint8_t detail) {
   send_reply(seq, n);
 }
 
-uint8_t* Link::claim(uint8_t len, uint16_t reserve) {
-  const uint16_t most = frame_max_wire(len);
-  return hal_.serial_tx_free() >= most + reserve ? hal_.serial_tx_claim(most) : nullptr;
-}
+uint8_t* Link::claim(uint8_t len, uint16_t reserve) { return hal_.serial_tx_claim(frame_max_wire(len), reserve); }
 
 bool Link::send(uint8_t id, uint16_t seq, uint8_t* raw, uint8_t len, bool is_reply) {
   const uint16_t reserve = is_reply ? 0 : kReplyReserve;
