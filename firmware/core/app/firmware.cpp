@@ -26,7 +26,7 @@ const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at th
 // Between the ticks (Firmware::background): a piece of work begins only with time left before
 // the next tick for what it costs on the board, the interrupts that come meanwhile included
 // (tools/bench board): a telemetry frame (its heat, COBS body and check in one pass) about
-// 2.9 k cycles, under 220 µs; an accel_bulk frame (109 bytes of samples) up to 5 k, under
+// 2.7 k cycles, under 220 µs; an accel_bulk frame (109 bytes of samples) up to 5 k, under
 // 360 µs. A command (its frame checked, its handler, its reply) takes up to about 3.7 k
 // (under 300 µs), as does a journal record begun; a command that does not fit waits, two
 // periods at most.

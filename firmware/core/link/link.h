@@ -98,7 +98,7 @@ class Link {
   }
 
   // The same frame sent whole, encoded and checked in one pass (frame_encode_raw), as
-  // send_stream does: a telemetry frame costs about 2.9 k cycles on the board, an accel_bulk
+  // send_stream does: a telemetry frame costs about 2.7 k cycles on the board, an accel_bulk
   // frame up to 5 k (the caller sends it where that fits between the ticks).
   template <class M>
   bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
