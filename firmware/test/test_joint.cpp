@@ -166,7 +166,6 @@ TEST_CASE("joint: torque mode regulates |I| to eq 5.5 against a wall, sign from 
   CHECK(m.theta == doctest::Approx(0.2));
   CHECK(j.pwm() > 0);
   CHECK(j.current_ma() > 0);
-  CHECK(j.torque_estimate() == doctest::Approx(200).epsilon(0.1));
 
   // below the deadzone (12.67 mN·m): no drive at all
   j.set_torque_target(100);

@@ -3,9 +3,6 @@
 
 #include "core/control/torque_model.h"
 
-#include "core/control/fixed_point.h"
-#include "core/generated/protocol.h"
-
 using namespace synhand;
 
 TEST_CASE("torque model: eq 5.5 slope converted from A per kgf·mm") {
@@ -16,10 +13,10 @@ TEST_CASE("torque model: eq 5.5 slope converted from A per kgf·mm") {
   CHECK(c.saturation_nm == doctest::Approx(0.02852f));
 }
 
-TEST_CASE("torque model: 0.14 A <-> 0.328 kgf·mm <-> 3.22 mN·m (thesis 5.2.3)") {
+TEST_CASE("torque model: 0.328 kgf·mm = 3.22 mN·m -> 0.14 A (thesis 5.2.3)") {
+  // The inverse (the telemetry's torque estimate) is the host's: tests/link/test_torque_estimate.py.
   TorqueModel m;
   // 3.22 mN·m = 32.2 LSB of 1e-4 N·m; 0.328 kgf·mm = 3.2166 mN·m
-  CHECK(m.torque_for_current(140) == 32);
   CHECK(m.current_for_torque(32) == 140);
   // The float formula of eq 5.5 at 0.328 kgf·mm: 0.12 + 0.061·0.328 = 0.140008 A.
   const float tau_lsb = 0.328f * 9.80665f * 10.0f;  // kgf·mm -> 1e-4 N·m
@@ -27,10 +24,6 @@ TEST_CASE("torque model: 0.14 A <-> 0.328 kgf·mm <-> 3.22 mN·m (thesis 5.2.3)"
   // Sign kept, zero is zero (no no-load current for a zero target).
   CHECK(m.current_for_torque(-32) == -140);
   CHECK(m.current_for_torque(0) == 0);
-  CHECK(m.torque_for_current(-140) == -32);
-  // Up to the intercept the estimate is 0.
-  CHECK(m.torque_for_current(120) == 0);
-  CHECK(m.torque_for_current(50) == 0);
 }
 
 TEST_CASE("torque model: agrees with the float eq 5.5 over the range") {
@@ -41,9 +34,6 @@ TEST_CASE("torque model: agrees with the float eq 5.5 over the range") {
     CHECK(got - i_ref <= 0.6f);  // rounding to whole mA, and the Q16 slope
     CHECK(i_ref - got <= 0.6f);
   }
-  // 1.6 A, where the monitor becomes noisy: (1.6 - 0.12)/6.2203 = 0.23793 N·m.
-  CHECK(m.torque_for_current(1600) >= 2378);
-  CHECK(m.torque_for_current(1600) <= 2380);
 }
 
 TEST_CASE("torque model: eq 5.6 deadzone and saturation edges, both signs") {
@@ -75,7 +65,6 @@ TEST_CASE("torque model: configurable coefficients") {
   TorqueModel m;
   m.configure(c);
   CHECK(m.current_for_torque(500) == 700);
-  CHECK(m.torque_for_current(700) == 500);
   CHECK(m.shape(9) == 0);
   CHECK(m.shape(10) == 10);
   CHECK(m.shape(2000) == 1000);
@@ -98,31 +87,4 @@ TEST_CASE("current sense: 500 mV/A into a 10-bit ADC at 5 V") {
   // Sub-count resolution from a Q8 filter output: 14.336 counts = 140 mA.
   CHECK(current_ma_from_adc_q8(3670) == 140);
   CHECK(current_ma_from_adc_q8(512L << 8) == 5000);
-}
-
-TEST_CASE("torque model: the estimate is round(excess · inv_q14 / 2^14), saturated, for every current") {
-  // The reference the board's byte-shifted 16x32 form must equal, in 64 bits.
-  const float ks[] = {proto::kDefaultTorqueK, 100.0f, 0.001f, 1e-9f, 3.3f};
-  const float i0s[] = {proto::kDefaultTorqueI0, 0.0f, 10.0f};
-  for (float k : ks) {
-    for (float i0 : i0s) {
-      TorqueModelConfig c = torque_model_defaults();
-      c.k_a_per_nm = k;
-      c.i0_a = i0;
-      TorqueModel m;
-      m.configure(c);
-      const float slope = k * 0.1f;
-      const int64_t inv = round_sat32(16384.0f / (slope > 1e-6f ? slope : 1e-6f), 1, 1L << 26);
-      const int64_t i0_ma = round_sat32(i0 * 1000.0f, 0, 10000);
-      int bad = 0;
-      for (int32_t i = -32768; i <= 32767; ++i) {
-        const int64_t mag = i < 0 ? -static_cast<int64_t>(i) : i;
-        int64_t t = mag <= i0_ma ? 0 : ((mag - i0_ma) * inv + 8192) >> 14;
-        if (t > 32767) t = 32767;
-        const int64_t want = i < 0 ? -t : t;
-        if (m.torque_for_current(static_cast<int16_t>(i)) != want) ++bad;
-      }
-      CHECK(bad == 0);
-    }
-  }
 }

@@ -16,11 +16,21 @@ def f32(x: float) -> float:
     return struct.unpack("<f", struct.pack("<f", x))[0]
 
 
-@pytest.mark.parametrize("current_ma, torque_lsb", [(140, 32), (-140, -32), (120, 0), (50, 0), (0, 0), (1600, 2379)])
-def test_the_inverse_of_eq_5_5_gives_what_the_firmware_gave(current_ma, torque_lsb):
-    # The firmware's own TorqueModel::torque_for_current at the defaults (firmware/test/test_torque_model.cpp).
-    i0, k = g.CONFIG["torque_i0"].default, g.CONFIG["torque_k"].default
-    tau = motor_torque_from_current(current_ma * g.CONSTANTS["current_lsb_a"], i0, k)
+DEFAULT_MODEL = (g.CONFIG["torque_i0"].default, g.CONFIG["torque_k"].default)
+
+
+@pytest.mark.parametrize("current_ma, model, torque_lsb", [
+    (140, DEFAULT_MODEL, 32),      # thesis 5.2.3: 0.14 A <-> 0.328 kgf·mm = 3.22 mN·m
+    (-140, DEFAULT_MODEL, -32),    # signed like the current
+    (120, DEFAULT_MODEL, 0),       # up to the intercept, 0
+    (50, DEFAULT_MODEL, 0),
+    (0, DEFAULT_MODEL, 0),
+    (1600, DEFAULT_MODEL, 2379),   # (1.6 - 0.12) / 6.2203 = 0.23793 N·m
+    (700, (0.2, 10.0), 500),       # a board's own coefficients: 1 mA per 1e-4 N·m above 0.2 A
+])
+def test_the_inverse_of_eq_5_5_at_the_thesis_points(current_ma, model, torque_lsb):
+    # The values the board's own estimate gave before the host took it over (schema 0x9E4089CD).
+    tau = motor_torque_from_current(current_ma * g.CONSTANTS["current_lsb_a"], *model)
     assert round(float(tau) / g.CONSTANTS["torque_lsb_nm"]) == torque_lsb
 
 
@@ -78,3 +88,15 @@ def test_telemetry_torque_is_eq_5_5_of_the_current_while_a_joint_pushes(sim_url,
         b.command("load_defaults")  # the defaults again, eq 5.5's own
         assert b.torque_model == (f32(g.CONFIG["torque_i0"].default), f32(g.CONFIG["torque_k"].default))
         b.command("set_mode", mask=0x1, mode=g.Mode.OFF)
+
+
+def test_after_a_board_reset_the_host_reads_the_stored_model_again(sim_url, sim_of):
+    with Board(sim_url("fingers")) as b:
+        b.set_config("torque_k", 3.1)  # in RAM only: the reset brings back the stored (default) one
+        assert b.torque_model[1] == f32(3.1)
+        b.command("reboot")
+        deadline = time.monotonic() + 5.0
+        while b.torque_model[1] != f32(g.CONFIG["torque_k"].default) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert b.torque_model == (f32(g.CONFIG["torque_i0"].default), f32(g.CONFIG["torque_k"].default))
+        assert b.get_config("torque_k") == b.torque_model[1]

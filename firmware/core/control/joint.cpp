@@ -161,8 +161,6 @@ SYNHAND_ALWAYS_INLINE int16_t Joint::measure_position(int32_t count) const {
 
 int16_t Joint::current_ma() const { return pwm_ < 0 ? static_cast<int16_t>(-i_abs_ma_) : i_abs_ma_; }
 
-int16_t Joint::torque_estimate() const { return torque_.torque_for_current(current_ma()); }
-
 int16_t Joint::run_torque(uint8_t periods, int16_t regulate_ma) {
   const int16_t tau = shaped_tau_;
   if (tau != target_tau_) flags_ |= JOINT_FLAG_TORQUE_SHAPED;

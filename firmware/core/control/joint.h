@@ -96,7 +96,6 @@ class Joint {
   int16_t position() const { return pos_; }
   int16_t current_ma() const;                       // filtered, signed by the drive direction
   int16_t current_abs_ma() const { return i_abs_ma_; }
-  int16_t torque_estimate() const;                  // 1e-4 N·m from the current, inverse eq 5.5
   int16_t pwm() const { return pwm_; }              // ‰, joint direction (before motor polarity)
   int16_t position_target() const { return target_pos_; }
   // pos_min/pos_max of the config in 1e-4 rad, rounded: the targets set_position_target keeps.

@@ -34,8 +34,6 @@ class TorqueModel {
   // Eq 5.5, signed like τ; exactly 0 for τ = 0 (a zero target must not drive the no-load
   // current, which would turn a free motor).
   int16_t current_for_torque(int16_t tau) const;  // 1e-4 N·m -> mA
-  // Inverse of eq 5.5 for telemetry, signed like i: 0 up to the intercept.
-  int16_t torque_for_current(int16_t i_ma) const;  // mA -> 1e-4 N·m
 
   int16_t deadzone() const { return deadzone_; }      // 1e-4 N·m
   int16_t saturation() const { return saturation_; }  // 1e-4 N·m
@@ -43,10 +41,7 @@ class TorqueModel {
 
  private:
   int32_t slope_q16_;     // mA·2^-16 per 1e-4 N·m  (default 40765 = 0.62203 mA/LSB)
-  int32_t inv_slope_q14_; // 1e-4 N·m·2^-14 per mA   (default 26340 = 1.60764 LSB/mA)
   int32_t tau_lim_;       // |τ| beyond which the product would overflow
-  int32_t inv_slope_q16_; // the same ·4
-  int32_t excess_sat_;    // mA above i0 from which the torque saturates at 32767
   int16_t i0_ma_;
   int16_t deadzone_;
   int16_t saturation_;
