@@ -77,7 +77,7 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   telemetry_seq_ = accel_seq_ = heartbeat_seq_ = event_seq_ = 0;
   accel_on_ = false;
   accel_ready_ = false;
-  telemetry_stage_ = TELEMETRY_IDLE;
+  telemetry_ready_ = false;
   journal_due_ = false;
   last_link_poll_us_ = 0;
   accel_period_us_ = static_cast<uint32_t>(ticks_for_rate(proto::kDefaultAccelRate)) * kTickUs;
@@ -444,8 +444,8 @@ void Firmware::background() {
     const int32_t slack = sched_.slack_us(hal_.micros());
     if (accel_ready_) {
       if (slack < kAccelFrameSlackUs) return;
-      start_accel();
-    } else if (telemetry_stage_ == TELEMETRY_READY) {
+      send_accel();
+    } else if (telemetry_ready_) {
       if (slack < kTelemetryFrameSlackUs) return;
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
       send_telemetry();
@@ -468,7 +468,7 @@ void Firmware::snapshot_telemetry(uint32_t now_us) {
   // What the tick left, copied at its end: the heat percentage, which costs arithmetic, follows
   // with the frame between the ticks. Every field written once (no memset of the whole frame
   // first), straight into the frame (Link::Framed).
-  if (telemetry_stage_ != TELEMETRY_IDLE) ++telemetry_seq_;  // the one not sent: a gap the host sees
+  if (telemetry_ready_) ++telemetry_seq_;  // the one not sent: a gap the host sees
   proto::Telemetry& t = telemetry_.m;
   t.board_time_us = now_us;
   t.state = state();
@@ -494,7 +494,7 @@ void Firmware::snapshot_telemetry(uint32_t now_us) {
   t.modes = modes;
   // The servos' targets, 0 for absent servos (set_position refuses them), as they stand.
   memcpy(t.position + proto::kMaxDcJoints, servo_target_, sizeof servo_target_);
-  telemetry_stage_ = TELEMETRY_READY;
+  telemetry_ready_ = true;
 }
 
 void Firmware::send_telemetry() {
@@ -502,11 +502,11 @@ void Firmware::send_telemetry() {
   // (cobs_encode_crc32), straight into the transmit buffer.
   proto::Telemetry& t = telemetry_.m;
   for (uint8_t j = 0; j < proto::kMaxDcJoints; ++j) t.thermal[j] = j < info_.n_dc ? thermal_[j].heat_percent() : 0;
-  telemetry_stage_ = TELEMETRY_IDLE;
+  telemetry_ready_ = false;
   link_.send_stream_framed(telemetry_, telemetry_seq_);
 }
 
-void Firmware::start_accel() {
+void Firmware::send_accel() {
   accel_ready_ = false;
   if (!link_.send_stream_framed(accel_frame_, accel_seq_))
     accel_overflow_ = static_cast<uint16_t>(accel_overflow_ + accel_frame_.m.count);
@@ -514,7 +514,7 @@ void Firmware::start_accel() {
 }
 
 void Firmware::sample_accel(uint32_t now_us) {
-  if (accel_ready_) start_accel();  // a full batch still waiting goes now, before it is overwritten
+  if (accel_ready_) send_accel();  // a full batch still waiting goes now, before it is overwritten
   if (accel_frame_.m.count == 0) {
     accel_frame_.m.t0_us = now_us;
     accel_frame_.m.dt_us = static_cast<uint16_t>(accel_period_us_);
@@ -694,7 +694,7 @@ uint8_t Firmware::on(const proto::SetAccelStream& m) {
   if (!info_.has_accel) return proto::ERROR_UNSUPPORTED;
   if (m.on > 1) return proto::ERROR_OUT_OF_RANGE;
   accel_on_ = m.on != 0;
-  if (accel_ready_) start_accel();  // the full batch still waiting, before the count restarts
+  if (accel_ready_) send_accel();  // the full batch still waiting, before the count restarts
   accel_frame_.m.count = 0;
   sched_.set_task_every(task_accel_, accel_on_ ? ticks_for_rate(cfg_.accel_rate) : 0);
   return proto::ERROR_NONE;

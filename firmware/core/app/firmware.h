@@ -89,7 +89,7 @@ class Firmware {
   void background();
   void snapshot_telemetry(uint32_t now_us);
   void send_telemetry();
-  void start_accel();
+  void send_accel();
   void sample_accel(uint32_t now_us);
   void send_event(uint8_t code, uint32_t arg, uint32_t now_us);
   void eeprom_failed(uint8_t store, uint32_t now_us);  // store: proto EepromStore
@@ -125,10 +125,9 @@ class Firmware {
   uint16_t telemetry_hz_;
 
   // The telemetry frame's message, behind room for its header (Link::send_stream_framed), and
-  // how far it has come: snapshot taken at a tick (ready), frame sent (idle).
-  enum TelemetryStage : uint8_t { TELEMETRY_IDLE = 0, TELEMETRY_READY };
+  // whether it holds a snapshot not sent yet.
   Link::Framed<proto::Telemetry> telemetry_;
-  uint8_t telemetry_stage_;
+  bool telemetry_ready_;
 
   // Stream counters (the frame seq of each stream).
   uint16_t telemetry_seq_;

@@ -146,7 +146,8 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
 int16_t Pid::restart_periods(int16_t output, int16_t setpoint, int16_t measurement, uint8_t ticks) {
   // preload(output, setpoint, measurement), then update_periods(setpoint, measurement, ticks):
   // the update would find the P term preload just computed and no change of the measurement (no
-  // D), so only its integral step and its clamps are left to do.
+  // D), so only its integral step and its clamps are left to do. preload's lines written out
+  // here: calling it from the joint's flattened update cost every tick ~120 cycles of registers.
   const int16_t e = error16(setpoint, measurement);
   prev_meas_ = measurement;
   has_prev_ = true;

@@ -103,9 +103,7 @@ class Link {
   template <class M>
   bool send_stream_framed(Framed<M>& f, uint16_t& counter) {
     if (wire_layout<M>()) return send(M::kId, counter++, reinterpret_cast<uint8_t*>(&f), M::kLen, false);
-    uint8_t raw[proto::kHeaderLen + M::kLen];
-    f.m.pack(raw + proto::kHeaderLen);
-    return send(M::kId, counter++, raw, M::kLen, false);
+    return send_stream(f.m, counter);
   }
 
   // A new host session: none of the commands remembered are retransmissions of its commands.
