@@ -171,6 +171,17 @@ def _mute_host_during_pushes(board, ch: int, times: int):
     return t
 
 
+@pytest.fixture
+def short_lease(monkeypatch):
+    """A heartbeat lease of 0.2 s for the tests that freeze the host in a push. The board pushes on
+    for the lease (wall clock) and its link_timeout (its own) after the freeze: with the default
+    1 s lease, longer still on a loaded machine, the second frozen push of a joint carries the
+    finger on at full speed into the object and back, and the bounce latches an over-current
+    that stands in for the timeout under test. Read when the heartbeat process starts, which a
+    new link_timeout does."""
+    monkeypatch.setitem(g.CONSTANTS, "host_heartbeat_lease_ms", 200)
+
+
 def _slow_link_timeout(board, s: float = 0.5) -> None:
     """A longer link_timeout (in RAM) for the tests that silence the host on purpose: the one
     timeout each injects is their subject, and a second, accidental one from a loaded test
@@ -178,7 +189,7 @@ def _slow_link_timeout(board, s: float = 0.5) -> None:
     board.set_config("link_timeout", s)
 
 
-def test_a_link_timeout_during_a_push_is_said_and_the_push_done_again(hand_on, sim_url, sim_of):
+def test_a_link_timeout_during_a_push_is_said_and_the_push_done_again(hand_on, sim_url, sim_of, short_lease):
     # (sim_of: a simulator of ours, whose host side this test may silence)
     sim_of(sim_url("fingers"))
     hand = hand_on(("fingers",))
@@ -195,7 +206,7 @@ def test_a_link_timeout_during_a_push_is_said_and_the_push_done_again(hand_on, s
     assert report.stopped_at is None and report.status == "warn"
 
 
-def test_a_second_link_timeout_in_one_push_is_unsafe(hand_on, sim_url, sim_of):
+def test_a_second_link_timeout_in_one_push_is_unsafe(hand_on, sim_url, sim_of, short_lease):
     sim_of(sim_url("fingers"))
     hand = hand_on(("fingers",))
     b = hand.boards["fingers"]

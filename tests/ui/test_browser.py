@@ -343,9 +343,11 @@ def test_a_batch_from_the_page_shows_its_progress_and_records_both_trials(page, 
     page.locator(".batch-repetitions input").fill("1")
     page.locator(".batch-name input").fill("page-batch")
     page.locator(".start-batch").click()
-    server.wait(lambda s: s["job"] and s["job"]["batch"] == "page-batch" and s["job"]["state"] == "running",
-                what="the batch running")
-    _wait_text(page, ".trial-phase", "/2 ")
+    # Started: running its first trial, or (a poll that came late) past it; whichever, the page
+    # shows where the batch is, and the statuses below say whether its trials ran.
+    server.wait(lambda s: s["job"] and s["job"]["batch"] == "page-batch"
+                and s["job"]["state"] in ("running", "analysing", "done"), what="the batch started")
+    page.wait_for_function("/trial \\d\\/2 |done: 2 of 2/.test(document.querySelector('.trial-phase').innerText)")
     seen = server.wait(lambda s: s["job"]["batch_progress"] > 0.5 or s["job"]["state"] == "done", timeout=150,
                        what="the batch half done")
     assert seen["job"]["trials"] == 2

@@ -69,18 +69,27 @@ class Server:
             return json.loads(r.read())
 
     def wait(self, cond, timeout: float = 60.0, what: str = "condition"):
+        """Polls /api/state until cond(state); on a timeout says what it saw: the job's states in
+        order, the calls that failed, and the job and the boards of the last state whole."""
         deadline = time.monotonic() + timeout
-        last = None
+        last, seen, failed = None, [], []
         while time.monotonic() < deadline:
             assert self.proc.poll() is None, f"synhand ui ended ({self.proc.returncode}):\n{self.stderr()[-3000:]}"
             try:
                 last = self.state()
+                job = last.get("job") or {}
+                mark = (job.get("batch"), job.get("state"), job.get("trial"))
+                if not seen or seen[-1] != mark:
+                    seen.append(mark)
                 if cond(last):
                     return last
-            except OSError:
-                pass
+            except OSError as e:
+                failed.append(f"{type(e).__name__}: {e}")
             time.sleep(0.1)
-        raise AssertionError(f"timed out waiting for {what}; last state: {json.dumps(last)[:1500]}\n{self.stderr()[-3000:]}")
+        brief = {k: last.get(k) for k in ("job", "boards", "busy", "open_error")} if last else None
+        raise AssertionError(f"timed out waiting for {what}; job (batch, state, trial) seen: {seen}; "
+                             f"{len(failed)} failed calls {failed[-3:]}; last state: {json.dumps(brief)}\n"
+                             f"{self.stderr()[-3000:]}")
 
     def board(self, role: str) -> dict:
         return next(b for b in self.state()["boards"] if b["role"] == role)
