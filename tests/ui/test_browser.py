@@ -13,6 +13,8 @@ import pytest
 
 from ui_server import ROOT, Server, free_port
 
+# docs/ui.png is this test's screenshot, written there only when asked (SYNHAND_UPDATE_DOCS=1):
+# a test run leaves the tree as it found it.
 DOCS_PNG = ROOT / "docs" / "ui.png"
 
 
@@ -32,7 +34,7 @@ def _text(page, sel) -> str:
     return page.locator(sel).inner_text()
 
 
-def test_a_slider_changes_the_class_the_skeleton_and_the_boards_joints(page, server):
+def test_a_slider_changes_the_class_the_skeleton_and_the_boards_joints(page, server, tmp_path):
     _open(page, server)
     _take_control(page)
     page.locator(".predicted-class").wait_for()
@@ -55,7 +57,11 @@ def test_a_slider_changes_the_class_the_skeleton_and_the_boards_joints(page, ser
     server.wait(reached, timeout=60, what="the joints moving to the pose")
     page.wait_for_function("document.querySelector('.measured-digest').innerText.includes('measured')")
     page.wait_for_timeout(500)
-    page.screenshot(path=str(DOCS_PNG))
+    import os
+
+    shot = DOCS_PNG if os.environ.get("SYNHAND_UPDATE_DOCS") == "1" else tmp_path / "ui.png"
+    page.screenshot(path=str(shot))
+    assert shot.stat().st_size > 10_000
 
 
 def test_a_value_out_of_range_is_refused_with_its_range(page, server):
