@@ -250,11 +250,12 @@ VECTORS = [
                                         "build_id": 0xDEADBEEF, "reset_cause": 2, "schema_hash": 0x01020304,
                                         "n_dc": 3, "n_servo": 1, "has_accel": 1, "board_time_us": 1000000}),
     ("telemetry", "telemetry", 300, {"board_time_us": 5000000, "state": 0, "faults": 0, "modes": 0b10101001,
-                                     "position": [100, -200, 300, -400, 0, 1000, 0, 0],
+                                     "position": [100, -200, 300, -400],
                                      "current": [150, -20, 0, 1600],
                                      "pwm": [1000, -1000, 0, 5], "thermal": [0, 10, 100, 255]}),
     ("accel_bulk_full", "accel_bulk", 2, {"t0_us": 4000000, "dt_us": 2000, "overflow": 3, "count": 8,
                                           "samples": [((i * 37) % 2001) - 1000 for i in range(48)]}),
+    ("servo_targets", "servo_targets", 3, {"target": [0, 15708, -1, 0]}),
     ("event_config_defaults", "event", 0, {"code": 2, "arg": 1, "board_time_us": 12}),
 ]
 

@@ -35,7 +35,7 @@ proto::Telemetry some_telemetry() {
   t.state = proto::BOARDSTATE_RUNNING;
   t.faults = 0x00010000ul;
   t.modes = 0x55;
-  for (uint8_t i = 0; i < 8; ++i) t.position[i] = static_cast<int16_t>(i * 1000 - 3000);
+  for (uint8_t i = 0; i < proto::kMaxDcJoints; ++i) t.position[i] = static_cast<int16_t>(i * 1000 - 3000);
   for (uint8_t i = 0; i < 4; ++i) {
     t.current[i] = static_cast<int16_t>(i * 250);
     t.pwm[i] = static_cast<int16_t>(i * 300 - 450);
@@ -76,7 +76,7 @@ TEST_CASE_FIXTURE(Sender, "a stream frame sent from its place is byte for byte t
   CHECK(memcmp(hal.tx.data(), whole, n) == 0);
   const std::vector<test::Sent> got = decode_all(hal.tx);
   REQUIRE(got.size() == 1);
-  CHECK(got[0].as<proto::Telemetry>().position[7] == 4000);
+  CHECK(got[0].as<proto::Telemetry>().position[1] == -2000);
 }
 
 TEST_CASE_FIXTURE(Sender, "without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {

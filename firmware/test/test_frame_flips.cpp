@@ -164,7 +164,7 @@ TEST_CASE("every 1-, 2- and 3-bit error of every golden frame is refused (exhaus
     by_syndrome += f.by_syndrome;
     ++frames;
   }
-  CHECK(frames == 13);
+  CHECK(frames == 14);
   CHECK(got == want);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   MESSAGE(frames << " frames, " << got << " patterns: " << literal << " decoded, " << by_syndrome

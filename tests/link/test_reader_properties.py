@@ -111,8 +111,13 @@ def test_the_board_reader_survives_arbitrary_bytes(data, cuts):
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_valid_frames_in_garbage_are_all_recovered_by_the_board_reader(items, cuts):
     stream, sent = b"", []
+    servos = [0] * g.CONSTANTS["max_servos"]  # the Board puts them behind telemetry's DC positions
     for garbage, (name, seq, values) in items:
         stream += garbage + b"\x00" + encode_frame(name, seq, **values)  # noise ends at a delimiter
+        if name == "servo_targets":
+            servos = list(values["target"])
+        if name == "telemetry":
+            values = {**values, "position": list(values["position"]) + servos}
         sent.append((name, seq, values))
     b, got, _ = read_through_board(cut(stream, cuts))
     recovered = [(f.name, f.seq, f.fields) for f in got]

@@ -27,7 +27,7 @@ def test_same_seed_same_bytes_different_seed_different_noise():
     for h in (a, b, c):
         script(h)
     assert bytes(a.raw["thumb"]) == bytes(b.raw["thumb"])
-    assert len(a.raw["thumb"]) > 10000
+    assert len(a.raw["thumb"]) > 8000  # 150 telemetry frames and 19 accelerometer batches
     assert bytes(a.raw["thumb"]) != bytes(c.raw["thumb"])
 
 

@@ -20,6 +20,7 @@ const uint16_t kTickUs = 1000000u / proto::kControlRateHz;
 // The gearmotor's stall torque in the protocol's torque unit (1e-4 N·m).
 constexpr int16_t kStallTorqueLsb = static_cast<int16_t>(proto::kStallTorqueNm / proto::kTorqueLsbNm + 0.5f);
 const uint16_t kHeartbeatTicks = proto::kHeartbeatPeriodMs * 1000u / kTickUs;
+const uint16_t kServoTargetsTicks = proto::kServoTargetsPeriodMs * 1000u / kTickUs;
 const uint16_t kJournalTicks = 100;  // the journal decides at 10 Hz whether to record
 const uint32_t kJointFaults = 0x00FFFF00ul;  // bits 8..23: encoder, over-current, thermal, driver
 const uint8_t kOvercurrentUpdates = 100;     // 100 ms above current_limit at the 1 kHz joint rate
@@ -74,7 +75,8 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   config_status_ = CONFIG_DEFAULTS_EMPTY;
   safe_ = false;
   telemetry_hz_ = 0;
-  telemetry_seq_ = accel_seq_ = heartbeat_seq_ = event_seq_ = 0;
+  telemetry_seq_ = accel_seq_ = heartbeat_seq_ = event_seq_ = servo_targets_seq_ = 0;
+  servo_targets_due_ = false;
   accel_on_ = false;
   accel_ready_ = false;
   telemetry_ready_ = false;
@@ -98,6 +100,7 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
   task_heartbeat_ = sched_.add_task(kHeartbeatTicks, 1);
   task_journal_ = sched_.add_task(kJournalTicks, 3);
   task_accel_ = sched_.add_task(0, 0);
+  task_servo_targets_ = sched_.add_task(kServoTargetsTicks, 5);
 }
 
 void Firmware::begin() {
@@ -323,6 +326,7 @@ void Firmware::poll() {
     }
     if (sched_.task_due(task_accel_) && accel_on_) sample_accel(now);
     if (sched_.task_due(task_journal_)) journal_due_ = true;
+    if (sched_.task_due(task_servo_targets_) && telemetry_hz_ && info_.n_servo) servo_targets_due_ = true;
   }
   // Commands one at a time, where one fits before the next tick, and after two periods without
   // whatever the time left: none waits longer than that.
@@ -445,6 +449,11 @@ void Firmware::background() {
     if (accel_ready_) {
       if (slack < kAccelFrameSlackUs) return;
       send_accel();
+    } else if (servo_targets_due_) {
+      // Ahead of telemetry, whose frames the host completes with them: a frame sent after a
+      // servo's set_position has the new target behind it on the host.
+      if (slack < kTelemetryFrameSlackUs) return;
+      send_servo_targets();
     } else if (telemetry_ready_) {
       if (slack < kTelemetryFrameSlackUs) return;
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
@@ -492,9 +501,17 @@ void Firmware::snapshot_telemetry(uint32_t now_us) {
     }
   }
   t.modes = modes;
-  // The servos' targets, 0 for absent servos (set_position refuses them), as they stand.
-  memcpy(t.position + proto::kMaxDcJoints, servo_target_, sizeof servo_target_);
   telemetry_ready_ = true;
+}
+
+void Firmware::send_servo_targets() {
+  // The servos' targets, 0 for absent servos (set_position refuses them), as they stand: sent
+  // between the ticks when they change (not in every telemetry frame: 8 bytes of ~50 there, and
+  // not from the command's handler: a servo's set_position would cost 1 k cycles more).
+  servo_targets_due_ = false;
+  proto::ServoTargets m;
+  memcpy(m.target, servo_target_, sizeof servo_target_);
+  link_.send_stream(m, servo_targets_seq_);
 }
 
 void Firmware::send_telemetry() {
@@ -618,6 +635,7 @@ uint8_t Firmware::on(const proto::SetPosition& m) {
       apply_servo(static_cast<uint8_t>(k - proto::kMaxDcJoints));
     }
   }
+  if (m.mask >> proto::kMaxDcJoints) servo_targets_due_ = true;
   return proto::ERROR_NONE;
 }
 
@@ -687,6 +705,7 @@ uint8_t Firmware::on(const proto::SetTelemetry& m) {
   if (m.rate_hz > proto::kTelemetryMaxHz) return proto::ERROR_OUT_OF_RANGE;
   telemetry_hz_ = m.rate_hz;
   sched_.set_task_every(task_telemetry_, m.rate_hz ? ticks_for_rate(m.rate_hz) : 0);
+  if (info_.n_servo) servo_targets_due_ = true;
   return proto::ERROR_NONE;
 }
 
@@ -759,6 +778,7 @@ uint8_t Firmware::on(const proto::OpenSession& m, proto::Session& r) {
   r.faults = faults_.latched();
   session_id_ = m.session_id;
   session_end_ = proto::SESSIONEND_OPEN;
+  if (info_.n_servo) servo_targets_due_ = true;  // a new host: its first telemetry frames need them
   return proto::ERROR_NONE;
 }
 

@@ -90,6 +90,7 @@ class Firmware {
   void snapshot_telemetry(uint32_t now_us);
   void send_telemetry();
   void send_accel();
+  void send_servo_targets();
   void sample_accel(uint32_t now_us);
   void send_event(uint8_t code, uint32_t arg, uint32_t now_us);
   void eeprom_failed(uint8_t store, uint32_t now_us);  // store: proto EepromStore
@@ -121,7 +122,7 @@ class Firmware {
   bool safe_;
 
   // Lower-rate tasks, as scheduler task indices.
-  uint8_t task_telemetry_, task_heartbeat_, task_journal_, task_accel_;
+  uint8_t task_telemetry_, task_heartbeat_, task_journal_, task_accel_, task_servo_targets_;
   uint16_t telemetry_hz_;
 
   // The telemetry frame's message, behind room for its header (Link::send_stream_framed), and
@@ -134,6 +135,8 @@ class Firmware {
   uint16_t accel_seq_;
   uint16_t heartbeat_seq_;
   uint16_t event_seq_;
+  uint16_t servo_targets_seq_;
+  bool servo_targets_due_;  // the once-a-second servo_targets, waiting for time
 
   // Accelerometer batching: the scale is applied in the integer domain.
   bool accel_on_;

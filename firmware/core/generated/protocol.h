@@ -8,7 +8,7 @@
 namespace synhand {
 namespace proto {
 
-static const uint32_t kSchemaHash = 0x9E4089CDu;
+static const uint32_t kSchemaHash = 0x96E698AEu;
 static const uint8_t kProtocolVersion = 1;
 static const uint32_t kBaud = 1000000ul;
 static const uint8_t kMaxPayload = 112;
@@ -34,6 +34,7 @@ static const uint16_t kControlRateHz = 1000;
 static const uint16_t kTickLateUs = 250;
 static const uint16_t kTelemetryMaxHz = 1000;
 static const uint16_t kHeartbeatPeriodMs = 100;
+static const uint16_t kServoTargetsPeriodMs = 1000;
 static const uint16_t kHostHeartbeatMaxMs = 100;
 static const uint16_t kHostHeartbeatsPerTimeout = 5;
 static const uint16_t kHostHeartbeatLeaseMs = 1000;
@@ -192,6 +193,7 @@ enum MsgId : uint8_t {
   MSG_TELEMETRY = 0x90,
   MSG_ACCEL_BULK = 0x91,
   MSG_BOARD_HEARTBEAT = 0x92,
+  MSG_SERVO_TARGETS = 0x94,
   MSG_EVENT = 0x93,
 };
 
@@ -730,12 +732,12 @@ struct Session {
 // The board's state, at the rate set by set_telemetry.
 struct Telemetry {
   static const uint8_t kId = 0x90;
-  static const uint8_t kLen = 46;
+  static const uint8_t kLen = 38;
   uint32_t board_time_us;  // when the state was sampled
   uint8_t state;  // enum BoardState
   uint32_t faults;  // latched fault bits
   uint8_t modes;  // 2 bits per DC joint, enum Mode
-  int16_t position[8];  // 1e-4 rad; DC 0..3 then servos 0..3
+  int16_t position[4];  // 1e-4 rad, DC 0..3 (the servos' targets are servo_targets, sent when they change)
   int16_t current[4];  // 1e-3 A, filtered, signed by drive direction (the host estimates the motor torque from it, eq 5.5)
   int16_t pwm[4];  // per mille
   uint8_t thermal[4];  // I2t heat as percent of the trip level
@@ -745,7 +747,7 @@ struct Telemetry {
     put_u8(p, state);
     put_u32(p, faults);
     put_u8(p, modes);
-    for (uint8_t i = 0; i < 8; ++i) put_i16(p, position[i]);
+    for (uint8_t i = 0; i < 4; ++i) put_i16(p, position[i]);
     for (uint8_t i = 0; i < 4; ++i) put_i16(p, current[i]);
     for (uint8_t i = 0; i < 4; ++i) put_i16(p, pwm[i]);
     for (uint8_t i = 0; i < 4; ++i) put_u8(p, thermal[i]);
@@ -756,7 +758,7 @@ struct Telemetry {
     state = get_u8(p);
     faults = get_u32(p);
     modes = get_u8(p);
-    for (uint8_t i = 0; i < 8; ++i) position[i] = get_i16(p);
+    for (uint8_t i = 0; i < 4; ++i) position[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) current[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) pwm[i] = get_i16(p);
     for (uint8_t i = 0; i < 4; ++i) thermal[i] = get_u8(p);
@@ -811,6 +813,21 @@ struct BoardHeartbeat {
   }
 };
 
+// The servos' targets as set_position left them (0 for absent servos, and all 0 at boot): sent after open_session, set_telemetry and a set_position that sets a servo, ahead of any telemetry frame sent after those, and every servo_targets_period_ms while telemetry runs.
+struct ServoTargets {
+  static const uint8_t kId = 0x94;
+  static const uint8_t kLen = 8;
+  int16_t target[4];  // 1e-4 rad, servos 0..3
+  void pack(uint8_t* out) const {
+    uint8_t* p = out;
+    for (uint8_t i = 0; i < 4; ++i) put_i16(p, target[i]);
+  }
+  void unpack(const uint8_t* in) {
+    const uint8_t* p = in;
+    for (uint8_t i = 0; i < 4; ++i) target[i] = get_i16(p);
+  }
+};
+
 // Something happened once (enum EventCode).
 struct Event {
   static const uint8_t kId = 0x93;
@@ -862,9 +879,10 @@ inline uint8_t payload_len(uint8_t id) {
     case 0x85: return 9;
     case 0x86: return 38;
     case 0x87: return 10;
-    case 0x90: return 46;
+    case 0x90: return 38;
     case 0x91: return 105;
     case 0x92: return 9;
+    case 0x94: return 8;
     case 0x93: return 9;
     default: return 0xFF;
   }

@@ -45,6 +45,7 @@ log = logging.getLogger("synhand.link")
 
 CURRENT_LSB_A = g.CONSTANTS["current_lsb_a"]
 TORQUE_LSB_NM = g.CONSTANTS["torque_lsb_nm"]
+MAX_SERVOS = g.CONSTANTS["max_servos"]
 TORQUE_MODEL_PARAMS = ("torque_i0", "torque_k")  # the board's eq 5.5, as its config names them
 
 STREAMS = tuple(m.name for m in g.MESSAGES.values() if m.dir == "stream")
@@ -200,6 +201,11 @@ class Board:
         # The board's eq 5.5 (torque_i0 A, torque_k A/(N·m)), read from it: telemetry carries the
         # current, and the motor torque estimate is computed here (_add_torque).
         self.torque_model: tuple[float, float] = tuple(g.CONFIG[n].default for n in TORQUE_MODEL_PARAMS)
+        # The servos' targets (1e-4 rad) as the board's servo_targets stream last said (it sends
+        # them before its reply to open_session, set_telemetry and a servo's set_position, and
+        # every servo_targets_period_ms): telemetry carries the DC positions only, and each
+        # frame's "position" gets these behind them (_add_servo_targets). 0 is the boot value.
+        self.servo_targets: list[int] = [0] * MAX_SERVOS
         self._ser: serial.SerialBase | None = None
         self._decoder = FrameDecoder()
         self._seq = 0
@@ -531,9 +537,14 @@ class Board:
         self._count_stream(f)
         if f.name == "telemetry":
             self._add_torque(f)
+            self._add_servo_targets(f)
+        elif f.name == "servo_targets":
+            self.servo_targets = list(f.fields["target"])
         self.latest[f.name] = f
-        if f.name == "event" and f.fields["code"] == g.EventCode.BOOT and self.session is not None:
-            threading.Thread(target=self._restore_session, daemon=True).start()
+        if f.name == "event" and f.fields["code"] == g.EventCode.BOOT:
+            self.servo_targets = [0] * MAX_SERVOS  # what a board that restarted drives them to
+            if self.session is not None:
+                threading.Thread(target=self._restore_session, daemon=True).start()
         self._publish(f)
 
     def _read_torque_model(self) -> None:
@@ -549,6 +560,11 @@ class Board:
         i0, k = self.torque_model
         tau = motor_torque_from_current([c * CURRENT_LSB_A for c in f.fields["current"]], i0, k)
         f.fields["torque"] = [max(-32767, min(32767, int(round(t / TORQUE_LSB_NM)))) for t in tau]
+
+    def _add_servo_targets(self, f: Frame) -> None:
+        """Telemetry's "position" as the host reads it: the DC joints' measured positions, then
+        the servos' targets (joints 0..3, then 4..7, as set_position numbers them)."""
+        f.fields["position"] = list(f.fields["position"]) + self.servo_targets
 
     def _count_stream(self, f: Frame) -> None:
         self.counters.stream_frames[f.name] += 1

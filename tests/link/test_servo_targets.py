@@ -1,0 +1,70 @@
+"""The servos' targets come in servo_targets, not in every telemetry frame: the Board appends the
+last ones to each frame's DC positions, so fields["position"] is joints 0..3 then servos 4..7."""
+from __future__ import annotations
+
+import time
+
+from synhand.link import Board
+from synhand.protocol import generated as g
+
+N_DC = g.CONSTANTS["max_dc_joints"]
+
+
+def _next_telemetry(b: Board, n: int = 10, timeout: float = 5.0) -> list:
+    got = []
+
+    def take(f):
+        if getattr(f, "name", "") == "telemetry":
+            got.append(f)
+
+    unsubscribe = b.subscribe(take)
+    deadline = time.monotonic() + timeout
+    while len(got) < n and time.monotonic() < deadline:
+        time.sleep(0.01)
+    unsubscribe()
+    assert len(got) >= n, "no telemetry"
+    return got[:n]
+
+
+def test_every_frame_after_a_servos_ack_carries_its_new_target(sim_url):
+    # Safe on a real hand: one servo moves 0.05 rad and back.
+    with Board(sim_url("fingers")) as b:
+        b.set_telemetry(500)
+        try:
+            before = _next_telemetry(b, 1)[0].fields["position"]
+            assert len(before) == N_DC + g.CONSTANTS["max_servos"]
+            assert before[N_DC:] == b.servo_targets
+            k = N_DC + 1
+            target = [0] * g.CONSTANTS["max_joints"]
+            target[k] = before[k] + 500
+            b.command("set_position", mask=1 << k, target=target)
+            # Processed after the ACK: each is completed with the new target, the others as they were.
+            for f in _next_telemetry(b, 20):
+                assert f.fields["position"][k] == before[k] + 500
+                assert f.fields["position"][N_DC:k] == before[N_DC:k]
+            assert b.latest["servo_targets"].fields["target"][1] == before[k] + 500
+            target[k] = before[k]
+            b.command("set_position", mask=1 << k, target=target)
+            assert all(f.fields["position"][k] == before[k] for f in _next_telemetry(b, 5))
+        finally:
+            b.set_telemetry(0)
+
+
+def test_after_a_board_reset_the_servos_read_their_boot_targets(sim_url, sim_of):
+    sim_of(sim_url("thumb"))  # a reset of a simulator: the thumb's servo goes back to 0 rad
+    with Board(sim_url("thumb")) as b:
+        b.set_telemetry(200)
+        target = [0] * g.CONSTANTS["max_joints"]
+        target[N_DC] = 4000
+        b.command("set_position", mask=1 << N_DC, target=target)
+        assert _next_telemetry(b, 3)[-1].fields["position"][N_DC] == 4000
+        b.command("reboot")
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline:  # the Board restores the session, telemetry included
+            f = b.latest.get("telemetry")
+            if f is not None and f.fields["position"][N_DC] == 0 and b.counters.stream_frames["telemetry"] > 3:
+                break
+            time.sleep(0.05)
+        frames = _next_telemetry(b, 5)
+        assert [f.fields["position"][N_DC:] for f in frames] == [[0, 0, 0, 0]] * 5
+        assert b.latest["servo_targets"].fields["target"] == [0, 0, 0, 0]
