@@ -35,6 +35,7 @@ void AvrHal::begin() {
 uint32_t AvrHal::micros() { return ::micros(); }
 
 int16_t AvrHal::serial_read() { return avr::uart0_read(); }
+uint8_t AvrHal::serial_read_frame(uint8_t* dst, uint8_t max) { return avr::uart0_read_frame(dst, max); }
 uint16_t AvrHal::serial_write(const uint8_t* data, uint16_t n) { return avr::uart0_write(data, n); }
 uint16_t AvrHal::serial_tx_free() { return avr::uart0_tx_free(); }
 uint8_t* AvrHal::serial_tx_claim(uint16_t n, uint16_t spare) { return avr::uart0_tx_claim(n, spare); }

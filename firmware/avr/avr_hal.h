@@ -16,6 +16,7 @@ class AvrHal final : public Hal {
   uint32_t micros() override;
 
   int16_t serial_read() override;
+  uint8_t serial_read_frame(uint8_t* dst, uint8_t max) override;
   uint16_t serial_write(const uint8_t* data, uint16_t n) override;
   uint16_t serial_tx_free() override;
   uint8_t* serial_tx_claim(uint16_t n, uint16_t spare) override;

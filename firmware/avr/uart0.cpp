@@ -65,6 +65,24 @@ int16_t uart0_read() {
   return c;
 }
 
+uint8_t uart0_read_frame(uint8_t* dst, uint8_t max) {
+  // The count once, the copy with interrupts on (the ISR only appends behind what is counted),
+  // the count once more: two short critical sections for a frame where uart0_read has one a byte.
+  uint16_t avail;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { avail = rx_count; }
+  const uint8_t m = avail < max ? static_cast<uint8_t>(avail) : max;
+  uint8_t t = rx_tail;  // wraps at 256 by itself
+  uint8_t n = 0;
+  while (n < m) {
+    const uint8_t c = rx_buf[t++];
+    dst[n++] = c;
+    if (c == 0) break;
+  }
+  rx_tail = t;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { rx_count = static_cast<uint16_t>(rx_count - n); }
+  return n;
+}
+
 uint16_t uart0_tx_free() {
   uint16_t used;
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { used = tx_count; }

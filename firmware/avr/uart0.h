@@ -14,6 +14,8 @@ namespace avr {
 void uart0_begin();
 // Next received byte, or -1.
 int16_t uart0_read();
+// Up to max received bytes into dst, up to and including the first 0x00; returns how many.
+uint8_t uart0_read_frame(uint8_t* dst, uint8_t max);
 // Copies up to n bytes into the transmit ring; returns how many fitted. Never blocks.
 uint16_t uart0_write(const uint8_t* data, uint16_t n);
 uint16_t uart0_tx_free();

@@ -44,6 +44,19 @@ class Hal {
   // ---- serial link to the host ----
   // Returns the next received byte, or -1 when none is waiting.
   virtual int16_t serial_read() = 0;
+  // Up to max received bytes into dst, stopping after the first 0x00 (a frame's delimiter);
+  // returns how many. One call for a command frame instead of one a byte (the AVR's override:
+  // one critical section and a copy loop, ~12 cycles a byte where serial_read costs ~90).
+  virtual uint8_t serial_read_frame(uint8_t* dst, uint8_t max) {
+    uint8_t n = 0;
+    while (n < max) {
+      const int16_t c = serial_read();
+      if (c < 0) break;
+      dst[n++] = static_cast<uint8_t>(c);
+      if (c == 0) break;
+    }
+    return n;
+  }
   // Queues up to n bytes for sending; returns how many were accepted (never blocks).
   virtual uint16_t serial_write(const uint8_t* data, uint16_t n) = 0;
   // Bytes that serial_write() would accept right now.

@@ -1,6 +1,8 @@
 // fuzz_frame_decoder.cpp — libFuzzer target: the firmware's frame decoder on arbitrary bytes.
 // Whatever it accepts is a frame its own encoder makes: re-encoded and decoded again by a fresh
 // decoder, it is the same id, seq and payload; it never claims more than the largest payload.
+// A second decoder takes the same bytes in runs up to a delimiter (room/took, as the board's
+// link reads them), the run length from the first byte: every result is the same.
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,9 +13,35 @@
 using synhand::FrameDecoder;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  FrameDecoder d;
+  FrameDecoder d, runs;
+  const uint8_t cap = size ? static_cast<uint8_t>(data[0] | 1) : 1;
+  size_t run_end = 0;  // runs has taken data[0, run_end)
+  FrameDecoder::Result run_result = FrameDecoder::kNone;
   for (size_t i = 0; i < size; ++i) {
-    if (d.push(data[i]) != FrameDecoder::kFrame) continue;
+    const FrameDecoder::Result r = d.push(data[i]);
+    if (i == run_end) {  // the next run begins at byte i
+      uint8_t fit;
+      uint8_t* dst = runs.room(&fit);
+      if (fit) {
+        const uint8_t max = fit < cap ? fit : cap;
+        uint8_t k = 0;
+        while (k < max && run_end < size) {
+          dst[k++] = data[run_end];
+          if (data[run_end++] == 0) break;
+        }
+        run_result = runs.took(k);
+      } else {
+        run_result = runs.push(data[run_end++]);
+      }
+    }
+    // Inside a run every byte is non-zero (kNone byte by byte); at its last, the same result.
+    const FrameDecoder::Result want = i + 1 == run_end ? run_result : FrameDecoder::kNone;
+    if (r != want) abort();
+    if (i + 1 == run_end && r == FrameDecoder::kFrame &&
+        (runs.id() != d.id() || runs.seq() != d.seq() || runs.payload_len() != d.payload_len() ||
+         memcmp(runs.payload(), d.payload(), d.payload_len()) != 0))
+      abort();
+    if (r != FrameDecoder::kFrame) continue;
     if (d.payload_len() > synhand::proto::kMaxPayload) abort();
     uint8_t wire[synhand::proto::kMaxWireFrame];
     const uint8_t n = synhand::frame_encode(wire, d.id(), d.seq(), d.payload(), d.payload_len());

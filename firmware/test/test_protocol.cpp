@@ -157,6 +157,71 @@ TEST_CASE("the decoder resyncs after an over-long run and a torn frame") {
   CHECK(d.seq[0] == 3);
 }
 
+namespace {
+
+// The same stream through room()/took() in runs of at most `cap` bytes that stop after a
+// delimiter (what Hal::serial_read_frame hands over), push() where there is no room.
+Decoded decode_in_runs(const uint8_t* p, size_t n, uint8_t cap) {
+  FrameDecoder d;
+  Decoded out;
+  size_t i = 0;
+  while (i < n) {
+    uint8_t fit;
+    uint8_t* dst = d.room(&fit);
+    FrameDecoder::Result r;
+    if (fit) {
+      const uint8_t max = fit < cap ? fit : cap;
+      uint8_t k = 0;
+      while (k < max && i < n) {
+        dst[k++] = p[i];
+        if (p[i++] == 0) break;
+      }
+      r = d.took(k);
+    } else {
+      r = d.push(p[i++]);
+    }
+    if (r == FrameDecoder::kNone) continue;
+    out.results.push_back(r);
+    if (r == FrameDecoder::kFrame) {
+      out.id.push_back(d.id());
+      out.seq.push_back(d.seq());
+      out.payload.emplace_back(d.payload(), d.payload() + d.payload_len());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("frames taken in runs up to a delimiter decode as byte by byte: golden, damaged, over-long, torn") {
+  std::vector<uint8_t> s;
+  for (unsigned i = 0; i < golden::kVectorCount; ++i)
+    s.insert(s.end(), golden::kVectors[i].frame, golden::kVectors[i].frame + golden::kVectors[i].frame_len);
+  std::vector<uint8_t> damaged(golden::kVectors[3].frame, golden::kVectors[3].frame + golden::kVectors[3].frame_len);
+  damaged[2] ^= 0x10;
+  s.insert(s.end(), damaged.begin(), damaged.end());
+  s.insert(s.end(), 300, 0x55);  // over-long: no delimiter for 300 bytes
+  s.push_back(0);
+  s.insert(s.end(), golden::kVectors[0].frame, golden::kVectors[0].frame + 4);  // torn
+  s.push_back(0);
+  s.push_back(0);  // back to back delimiters
+  s.insert(s.end(), golden::kVectors[1].frame, golden::kVectors[1].frame + golden::kVectors[1].frame_len);
+  const Decoded want = decode_all(s.data(), s.size());
+  unsigned valid = 0;
+  for (unsigned i = 0; i < golden::kVectorCount; ++i) valid += golden::kVectors[i].valid ? 1u : 0u;
+  REQUIRE(want.id.size() == valid + 1);  // and the last frame after the torn one
+  CHECK(std::count(want.results.begin(), want.results.end(), FrameDecoder::kErrTooLong) >= 1);
+  CHECK(std::count(want.results.begin(), want.results.end(), FrameDecoder::kErrCrc) >= 2);
+  for (uint8_t cap : {1, 2, 7, 31, 64, 255}) {
+    CAPTURE(cap);
+    const Decoded got = decode_in_runs(s.data(), s.size(), cap);
+    CHECK(got.results == want.results);
+    CHECK(got.id == want.id);
+    CHECK(got.seq == want.seq);
+    CHECK(got.payload == want.payload);
+  }
+}
+
 TEST_CASE("the largest frame fits the wire budget") {
   uint8_t p[proto::kMaxPayload];
   memset(p, 0xAB, sizeof p);

@@ -39,6 +39,10 @@ FrameDecoder::Result FrameDecoder::push(uint8_t byte) {
     buf_[n_++] = byte;
     return kNone;
   }
+  return end_frame();
+}
+
+FrameDecoder::Result FrameDecoder::end_frame() {
   // A delimiter: judge what came before it.
   const uint8_t n = n_;
   const bool overflow = overflow_;

@@ -101,6 +101,20 @@ class FrameDecoder {
 
   Result push(uint8_t byte);
 
+  // The same, for a run of bytes written in place by a reader that stops after a delimiter
+  // (Hal::serial_read_frame): room() is where they go and how many fit (0: push the next byte
+  // instead, which handles an over-long frame), took(n) judges them; only their last may be 0.
+  uint8_t* room(uint8_t* fit) {
+    *fit = static_cast<uint8_t>(sizeof buf_ - 1 - n_);
+    return buf_ + n_;
+  }
+  Result took(uint8_t n) {
+    n_ = static_cast<uint8_t>(n_ + n);
+    if (buf_[n_ - 1] != 0) return kNone;
+    --n_;  // the delimiter is not the frame's
+    return end_frame();
+  }
+
   uint8_t id() const { return buf_[1]; }
   uint16_t seq() const { return static_cast<uint16_t>(buf_[2] | (buf_[3] << 8)); }
   const uint8_t* payload() const { return buf_ + proto::kHeaderLen; }
@@ -111,6 +125,8 @@ class FrameDecoder {
   uint32_t check() const { return crc_; }
 
  private:
+  Result end_frame();  // at a delimiter: judges the n_ bytes before it
+
   uint8_t buf_[proto::kMaxWireFrame];
   uint8_t n_;
   bool overflow_;

@@ -44,10 +44,24 @@ class Link {
   template <class Ctx>
   bool poll(Ctx& ctx, uint32_t now_us, uint8_t max_bytes = 255, bool one_frame = false) {
     bool got = false;
-    for (uint8_t k = 0; k < max_bytes; ++k) {
-      const int16_t c = hal_.serial_read();
-      if (c < 0) break;
-      const FrameDecoder::Result r = rx_.push(static_cast<uint8_t>(c));
+    uint8_t left = max_bytes;
+    while (left) {
+      // A run of bytes up to a delimiter straight into the decoder's buffer; byte by byte only
+      // where it has no room (an over-long frame, which push() swallows to its delimiter).
+      FrameDecoder::Result r;
+      uint8_t fit;
+      uint8_t* dst = rx_.room(&fit);
+      if (fit) {
+        const uint8_t n = hal_.serial_read_frame(dst, fit < left ? fit : left);
+        if (n == 0) break;
+        left = static_cast<uint8_t>(left - n);
+        r = rx_.took(n);
+      } else {
+        const int16_t c = hal_.serial_read();
+        if (c < 0) break;
+        --left;
+        r = rx_.push(static_cast<uint8_t>(c));
+      }
       if (r == FrameDecoder::kNone) continue;
       if (r != FrameDecoder::kFrame) {
         on_bad_frame(r);
