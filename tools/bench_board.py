@@ -4,12 +4,14 @@
 Runs both images built with cycle markers in one synhand-simavr harness against the plant, with
 the host connected over simavr://, through scenarios (1 kHz tick idle, telemetry at 500 Hz, joints
 in position mode moving at 500 and 250 Hz telemetry, in torque mode, the thumb at 1000 Hz telemetry with its
-accelerometers streaming, a simulated trial) and reports per board: cycles per control tick (mean, worst), the
+accelerometers streaming, a simulated trial) and reports per board: cycles per control tick (mean, worst), per
+DC joint's update and per telemetry frame, the
 scheduler's own counts (ticks that ran into the next, ticks started late, periods skipped), each ISR's cost, CPU load, command round trip in simulated time while
 telemetry streams, free RAM at the stack's lowest point, flash/RAM per image (avr-size) and the
 EEPROM bytes written (endurance is `tools/bench eeprom`'s: a one-minute trial says nothing about
 years). It also times the harness (simulated seconds per
-wall second, one and two boards). It prints numbers and never fails on them.
+wall second, one and two boards), and sets the figures against the boards' cycle targets (TARGETS,
+docs/firmware_control.md). It prints numbers and never fails on them.
 """
 from __future__ import annotations
 
@@ -26,6 +28,10 @@ from pathlib import Path
 
 F_CPU = 16e6
 ROLES = ("fingers", "thumb")
+# The boards' headroom targets, in cycles without ISRs (docs/firmware_control.md, "On the whole
+# board image"): every tick within half the 1 ms period and none into the next; a DC joint's
+# update and a telemetry frame on the mean of every scenario.
+TARGETS = {"worst_tick_cycles": 8000, "ticks_into_next": 0, "joint_update_cycles": 600, "telemetry_frame_cycles": 2500}
 JOURNAL_BLOCKS = range(8, 16)  # 0x800..0xFFF: the journal ring (docs/firmware_control.md, EEPROM map)
 
 TRUTH_NOTES = [
@@ -87,6 +93,7 @@ def board_summary(st: dict) -> dict:
         "telemetry_piece": span(st, "telemetry"),        # each piece (between ticks, one at a time)
         "poll": span(st, "poll"),
         "command": span(st, "command"),                  # a valid command's handler and reply
+        "joint": span(st, "joint"),                      # one DC joint's update (Joint::update)
         "isr": {k: span(st, k) for k in ("uart_rx", "uart_tx", "encoder", "adc")},
         "isr_fraction": round(m["isr_fraction"], 4),
         "load_fraction": round(m["load_fraction"], 4),
@@ -290,6 +297,29 @@ class Bench:
         return res
 
 
+def targets(scenarios: dict) -> dict:
+    """Per board, the figure of each target over every scenario (the worst tick, the ticks into the
+    next in all, the highest mean of a joint's update and of a frame) and whether it is met."""
+    out = {}
+    for r in ROLES:
+        runs = [sc[r] for sc in scenarios.values() if r in sc]
+        worst = max((b["tick"].get("max_excl", 0) for b in runs), default=0)
+        into = sum(b.get("tick_overruns", 0) for b in runs)
+        joint = max((b["joint"].get("mean_excl", 0) for b in runs if b.get("joint", {}).get("count")), default=None)
+        joint_worst = max((b["joint"].get("max_excl", 0) for b in runs if b.get("joint", {}).get("count")), default=None)
+        frame = max((b["telemetry"].get("mean_excl", 0) for b in runs if b["telemetry"].get("count")), default=None)
+        out[r] = {
+            "worst_tick_cycles": {"value": worst, "target": TARGETS["worst_tick_cycles"],
+                                  "met": worst <= TARGETS["worst_tick_cycles"]},
+            "ticks_into_next": {"value": into, "target": TARGETS["ticks_into_next"], "met": into <= TARGETS["ticks_into_next"]},
+            "joint_update_cycles": {"value": joint, "worst": joint_worst, "target": TARGETS["joint_update_cycles"],
+                                    "met": joint is not None and joint <= TARGETS["joint_update_cycles"]},
+            "telemetry_frame_cycles": {"value": frame, "target": TARGETS["telemetry_frame_cycles"],
+                                       "met": frame is not None and frame <= TARGETS["telemetry_frame_cycles"]},
+        }
+    return out
+
+
 def print_report(out: dict) -> None:
     print("synhand board images under simavr (marker build; cycles at 16 MHz)\n")
     for r, s in out["images"].items():
@@ -312,6 +342,10 @@ def print_report(out: dict) -> None:
             tel_s = (f", telemetry {tel['per_s']:.0f} frames/s, a frame {tel['mean']:.0f} / {tel['max']} ({tel['mean_excl']:.0f} / "
                      f"{tel['max_excl']} without ISRs; its pieces at most {pc['max_excl']})" if tel.get("count") else "")
             print(f"  {r:8s} {tick}{tel_s}")
+            jn = b.get("joint", {})
+            if jn.get("count"):
+                print(f"           joint updates: {jn['per_s']:.0f}/s, each {jn['mean_excl']:.0f} mean / {jn['max_excl']} "
+                      f"worst cycles without ISRs")
             c = b["command"]
             if c.get("count"):
                 print(f"           commands: {c['count']}, each {c['mean_excl']:.0f} mean / {c['max_excl']} worst cycles "
@@ -328,6 +362,13 @@ def print_report(out: dict) -> None:
                   + (f", command round trip {rtt['median']} us median / {rtt['p99']} us p99 (n={rtt['n']})"
                      if rtt["n"] else ""))
         print()
+    print("targets (cycles without ISRs, over every scenario):")
+    names = {"worst_tick_cycles": "worst tick", "ticks_into_next": "ticks into the next",
+             "joint_update_cycles": "a joint's update (highest mean)", "telemetry_frame_cycles": "a telemetry frame (highest mean)"}
+    for r, ts in out["targets"].items():
+        parts = [f"{names[k]} {t['value']} (≤ {t['target']}: {'met' if t['met'] else 'NOT met'})" for k, t in ts.items()]
+        print(f"  {r:8s} " + "; ".join(parts))
+    print()
     tr = out["scenarios"]["trial"]["eeprom"]
     print("EEPROM bytes written during the simulated trial (endurance over a long trial sequence: tools/bench eeprom):")
     for r in ROLES:
@@ -359,6 +400,7 @@ def main(argv=None) -> int:
         out["scenarios"] = bench.run(args.trial_s)
     finally:
         bench.close()
+    out["targets"] = targets(out["scenarios"])
     out["harness_speed"] = harness_speed(exe, plain_images, 5.0)
     out["notes"] = TRUTH_NOTES
     if args.json:

@@ -9,6 +9,7 @@
 #include <avr/io.h>
 
 #include "avr/config.h"
+#include "core/hal.h"
 
 namespace synhand {
 namespace avr {
@@ -17,8 +18,8 @@ enum CycleMark : uint8_t {
   MARK_IDLE = 0x00,
   MARK_POLL_BEGIN = 0x01,  // Firmware::poll() (a control tick runs inside some of them)
   MARK_POLL_END = 0x02,
-  // 0x03..0x09: the core's HalTrace marks (tick, telemetry, a frame's end, a command), written by
-  // AvrHal::trace()
+  // 0x03..0x0B: the core's HalTrace marks (tick, telemetry, a frame's end, a command, a joint's
+  // update), written by AvrHal::trace() or inline (SYNHAND_TRACE_INLINE)
   MARK_UART_RX_BEGIN = 0x10,
   MARK_UART_RX_END = 0x11,
   MARK_UART_TX_BEGIN = 0x12,
@@ -33,8 +34,4 @@ enum CycleMark : uint8_t {
 }  // namespace avr
 }  // namespace synhand
 
-#if SYNHAND_CYCLE_MARKERS
-#define SYNHAND_MARK(code) (GPIOR0 = (code))
-#else
-#define SYNHAND_MARK(code) ((void)0)
-#endif
+#define SYNHAND_MARK(code) SYNHAND_TRACE_INLINE(code)

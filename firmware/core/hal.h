@@ -8,6 +8,17 @@
 #pragma once
 #include <stdint.h>
 
+// A HalTrace mark written inline, for the places where Hal::trace's virtual call would disturb
+// what it times (a joint's update, inside the tick): on the AVR image built with cycle markers
+// (SYNHAND_CYCLE_MARKERS, firmware/avr/config.h) a write of the code to GPIOR0, the register the
+// harness logs (firmware/avr/cycle_markers.h writes its own marks with it); elsewhere nothing.
+#if defined(__AVR__) && defined(SYNHAND_CYCLE_MARKERS) && SYNHAND_CYCLE_MARKERS
+#include <avr/io.h>
+#define SYNHAND_TRACE_INLINE(code) (GPIOR0 = (code))
+#else
+#define SYNHAND_TRACE_INLINE(code) ((void)0)
+#endif
+
 namespace synhand {
 
 // Why the board last reset (reported in HELLO). Values are protocol enum ResetCause.
@@ -32,6 +43,10 @@ enum HalTrace : uint8_t {
   // A valid command frame: its handler and its reply (Link::poll), what kCommandSlackUs covers.
   HAL_TRACE_COMMAND_BEGIN = 0x08,
   HAL_TRACE_COMMAND_END = 0x09,
+  // One DC joint's update in the tick (Joint::update: its loop, filter, torque model, limits),
+  // marked inline (SYNHAND_TRACE_INLINE) on the AVR, not through trace().
+  HAL_TRACE_JOINT_BEGIN = 0x0A,
+  HAL_TRACE_JOINT_END = 0x0B,
 };
 
 class Hal {

@@ -98,7 +98,7 @@ void usage(FILE* f) {
           "  --profile PREFIX        write PREFIX.<role>.prof, cycles per program address (also from\n"
           "                          $SYNHAND_SIMAVR_PROFILE); tools/profile_avr.py sums them per function\n"
           "  --profile-span SPAN     profile only inside one span of a marker image, ISRs excluded: tick,\n"
-          "                          telemetry, command or poll (also from $SYNHAND_SIMAVR_PROFILE_SPAN)\n");
+          "                          joint, telemetry, command or poll (also from $SYNHAND_SIMAVR_PROFILE_SPAN)\n");
 }
 
 bool parse(int argc, char** argv, Options* o) {
@@ -548,7 +548,7 @@ int main(int argc, char** argv) {
   if (o.profile.empty() && getenv("SYNHAND_SIMAVR_PROFILE")) o.profile = getenv("SYNHAND_SIMAVR_PROFILE");
   if (o.profile_span.empty() && getenv("SYNHAND_SIMAVR_PROFILE_SPAN")) o.profile_span = getenv("SYNHAND_SIMAVR_PROFILE_SPAN");
   if (!o.profile_span.empty() && synhand::simavr::MarkerStats::span_by_name(o.profile_span) < 0) {
-    fprintf(stderr, "synhand-simavr: --profile-span: unknown span '%s' (tick, telemetry, command, poll)\n", o.profile_span.c_str());
+    fprintf(stderr, "synhand-simavr: --profile-span: unknown span '%s' (tick, joint, telemetry, command, poll)\n", o.profile_span.c_str());
     return 2;
   }
   Harness h(o);

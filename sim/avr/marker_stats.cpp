@@ -23,6 +23,7 @@ const Pair kPairs[MarkerStats::kSpans] = {
   {0x30, 0x31, true},   // ADC ISR
   {0x00, 0x00, false},  // telemetry frame: derived (kFrameDone)
   {0x08, 0x09, false},  // a command's handler and reply (Link::poll)
+  {0x0A, 0x0B, false},  // one DC joint's update (Joint::update, in the tick)
 };
 const uint8_t kWatchdog = 0x40;
 const uint8_t kFrameDone = 0x07;  // HAL_TRACE_STREAM_FRAME_DONE
@@ -48,7 +49,7 @@ void SpanStats::add_period(uint64_t p) {
 
 const char* MarkerStats::span_name(int s) {
   static const char* const kNames[kSpans] = {"poll", "tick", "telemetry", "uart_rx", "uart_tx", "encoder", "adc",
-                                             "telemetry_frame", "command"};
+                                             "telemetry_frame", "command", "joint"};
   return (s >= 0 && s < kSpans) ? kNames[s] : "?";
 }
 

@@ -31,8 +31,8 @@ class MarkerStats {
   // TELEMETRY times each piece of a telemetry frame (its snapshot, its fields, its body, each
   // piece of its check); TELEMETRY_FRAME, derived, the pieces of one frame added up, counted at
   // the frame's end mark (HAL_TRACE_STREAM_FRAME_DONE).
-  // COMMAND: a valid host frame's handler and reply.
-  enum Span { POLL, TICK, TELEMETRY, UART_RX, UART_TX, ENCODER, ADC, TELEMETRY_FRAME, COMMAND, kSpans };
+  // COMMAND: a valid host frame's handler and reply. JOINT: one DC joint's update in the tick.
+  enum Span { POLL, TICK, TELEMETRY, UART_RX, UART_TX, ENCODER, ADC, TELEMETRY_FRAME, COMMAND, JOINT, kSpans };
   static const char* span_name(int s);
   static int span_by_name(const std::string& name);  // -1 when unknown
 

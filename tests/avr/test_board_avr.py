@@ -167,6 +167,9 @@ def test_marker_build_reports_cycle_statistics(simavr_url, simavr_hand):
     assert spans["telemetry"]["mean"] < spans["telemetry_frame"]["mean"] < 16000
     # Each valid command's handler and reply (the heartbeats, set_telemetry) as a span of its own.
     assert spans["command"]["count"] > 0 and spans["command"]["max"] < 16000
+    # Each DC joint's update in every tick: the thumb's three.
+    assert spans["joint"]["count"] == pytest.approx(3 * spans["tick"]["count"], abs=3)
+    assert 0 < spans["joint"]["mean"] < spans["tick"]["mean"]
     assert 0 < spans["tick"]["mean"] < 16000
     assert spans["adc"]["count"] > 15000 * sim_s
     assert th["ram"]["free_at_lowest"] > 0

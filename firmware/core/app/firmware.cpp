@@ -374,7 +374,9 @@ void Firmware::tick(uint32_t now_us) {
     in.encoder_count = hal_.encoder_count(j);
     in.current_adc = hal_.adc_current(j);
     in.current_cap_ma = thermal_[j].current_cap_ma();
+    SYNHAND_TRACE_INLINE(HAL_TRACE_JOINT_BEGIN);
     const int16_t pwm = jt.update(in);
+    SYNHAND_TRACE_INLINE(HAL_TRACE_JOINT_END);
     // The driver's enable pin is written only when it changes: enabled_ticks_ is 0 exactly while
     // the driver is off (begin() leaves every driver off).
     const bool enable = jt.mode() != JOINT_OFF;
