@@ -9,6 +9,7 @@
 
 #include "core/generated/protocol.h"
 #include "core/link/frame.h"
+#include "decoder_runs.h"
 
 using synhand::FrameDecoder;
 
@@ -19,21 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FrameDecoder::Result run_result = FrameDecoder::kNone;
   for (size_t i = 0; i < size; ++i) {
     const FrameDecoder::Result r = d.push(data[i]);
-    if (i == run_end) {  // the next run begins at byte i
-      uint8_t fit;
-      uint8_t* dst = runs.room(&fit);
-      if (fit) {
-        const uint8_t max = fit < cap ? fit : cap;
-        uint8_t k = 0;
-        while (k < max && run_end < size) {
-          dst[k++] = data[run_end];
-          if (data[run_end++] == 0) break;
-        }
-        run_result = runs.took(k);
-      } else {
-        run_result = runs.push(data[run_end++]);
-      }
-    }
+    if (i == run_end) run_result = synhand::test::take_run(runs, data, size, &run_end, cap);  // a run begins at i
     // Inside a run every byte is non-zero (kNone byte by byte); at its last, the same result.
     const FrameDecoder::Result want = i + 1 == run_end ? run_result : FrameDecoder::kNone;
     if (r != want) abort();

@@ -12,6 +12,7 @@
 #include "core/crc32.h"
 #include "core/link/cobs.h"
 #include "core/link/frame.h"
+#include "decoder_runs.h"
 #include "fake_hal.h"
 #include "generated_vectors.h"
 
@@ -26,19 +27,21 @@ struct Decoded {
   std::vector<std::vector<uint8_t>> payload;
 };
 
+// What the decoder said, and the frame when it had one.
+void note(Decoded& out, const FrameDecoder& d, FrameDecoder::Result r) {
+  if (r == FrameDecoder::kNone) return;
+  out.results.push_back(r);
+  if (r == FrameDecoder::kFrame) {
+    out.id.push_back(d.id());
+    out.seq.push_back(d.seq());
+    out.payload.emplace_back(d.payload(), d.payload() + d.payload_len());
+  }
+}
+
 Decoded decode_all(const uint8_t* p, size_t n) {
   FrameDecoder d;
   Decoded out;
-  for (size_t i = 0; i < n; ++i) {
-    FrameDecoder::Result r = d.push(p[i]);
-    if (r == FrameDecoder::kNone) continue;
-    out.results.push_back(r);
-    if (r == FrameDecoder::kFrame) {
-      out.id.push_back(d.id());
-      out.seq.push_back(d.seq());
-      out.payload.emplace_back(d.payload(), d.payload() + d.payload_len());
-    }
-  }
+  for (size_t i = 0; i < n; ++i) note(out, d, d.push(p[i]));
   return out;
 }
 
@@ -159,35 +162,12 @@ TEST_CASE("the decoder resyncs after an over-long run and a torn frame") {
 
 namespace {
 
-// The same stream through room()/took() in runs of at most `cap` bytes that stop after a
-// delimiter (what Hal::serial_read_frame hands over), push() where there is no room.
+// The same stream in runs of at most `cap` bytes that stop after a delimiter, as the link reads it.
 Decoded decode_in_runs(const uint8_t* p, size_t n, uint8_t cap) {
   FrameDecoder d;
   Decoded out;
   size_t i = 0;
-  while (i < n) {
-    uint8_t fit;
-    uint8_t* dst = d.room(&fit);
-    FrameDecoder::Result r;
-    if (fit) {
-      const uint8_t max = fit < cap ? fit : cap;
-      uint8_t k = 0;
-      while (k < max && i < n) {
-        dst[k++] = p[i];
-        if (p[i++] == 0) break;
-      }
-      r = d.took(k);
-    } else {
-      r = d.push(p[i++]);
-    }
-    if (r == FrameDecoder::kNone) continue;
-    out.results.push_back(r);
-    if (r == FrameDecoder::kFrame) {
-      out.id.push_back(d.id());
-      out.seq.push_back(d.seq());
-      out.payload.emplace_back(d.payload(), d.payload() + d.payload_len());
-    }
-  }
+  while (i < n) note(out, d, test::take_run(d, p, n, &i, cap));
   return out;
 }
 

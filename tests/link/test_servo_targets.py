@@ -4,26 +4,15 @@ from __future__ import annotations
 
 import time
 
+from stream_frames import next_frames
 from synhand.link import Board
 from synhand.protocol import generated as g
 
 N_DC = g.CONSTANTS["max_dc_joints"]
 
 
-def _next_telemetry(b: Board, n: int = 10, timeout: float = 5.0) -> list:
-    got = []
-
-    def take(f):
-        if getattr(f, "name", "") == "telemetry":
-            got.append(f)
-
-    unsubscribe = b.subscribe(take)
-    deadline = time.monotonic() + timeout
-    while len(got) < n and time.monotonic() < deadline:
-        time.sleep(0.01)
-    unsubscribe()
-    assert len(got) >= n, "no telemetry"
-    return got[:n]
+def _next_telemetry(b: Board, n: int = 10) -> list:
+    return next_frames(b, n)
 
 
 def test_every_frame_after_a_servos_ack_carries_its_new_target(sim_url):

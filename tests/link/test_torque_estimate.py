@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+from stream_frames import next_frames
 from synhand.link import Board
 from synhand.model.actuation import motor_torque_from_current
 from synhand.protocol import generated as g
@@ -34,20 +35,8 @@ def test_the_inverse_of_eq_5_5_at_the_thesis_points(current_ma, model, torque_ls
     assert round(float(tau) / g.CONSTANTS["torque_lsb_nm"]) == torque_lsb
 
 
-def _frames(b: Board, n: int = 20, with_current: bool = False, timeout: float = 5.0) -> list:
-    got = []
-
-    def take(f):
-        if getattr(f, "name", "") == "telemetry" and (any(f.fields["current"]) or not with_current):
-            got.append(f)
-
-    unsubscribe = b.subscribe(take)
-    deadline = time.monotonic() + timeout
-    while len(got) < n and time.monotonic() < deadline:
-        time.sleep(0.02)
-    unsubscribe()
-    assert len(got) >= n, "no telemetry" + (" with current" if with_current else "")
-    return got
+def _frames(b: Board, n: int = 20, with_current: bool = False) -> list:
+    return next_frames(b, n, where=(lambda f: any(f.fields["current"])) if with_current else (lambda f: True))
 
 
 def _expected(frame, model) -> list[int]:
