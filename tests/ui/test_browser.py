@@ -249,13 +249,16 @@ def test_an_injected_fault_shows_by_name_and_clear_faults_clears_it(page, server
         _refresh_boards_until(page, "faults-fingers", "driver_j1")
     finally:
         server.sim.inject("fingers", 1, "driver_fault", 0)
-    page.locator(".clear-faults-fingers").click()
-    _refresh_boards_until(page, "faults-fingers", "faults latched: none")
+    # Clicked again on each round: a click that lands while the boards' panel is redrawn by a
+    # refresh is lost with the element it hit (clearing twice is clearing once).
+    _refresh_boards_until(page, "faults-fingers", "faults latched: none",
+                          before=lambda: page.locator(".clear-faults-fingers").click())
     assert "driver_j1" not in _text(page, ".faults-fingers")
     assert server.board("fingers")["connected"]
 
 
-def _refresh_boards_until(page, cls: str, needle: str, timeout_s: float = 30.0):
+def _refresh_boards_until(page, cls: str, needle: str, timeout_s: float = 30.0, before=None):
+    """Refreshes the boards' panel until .cls shows needle; before() runs ahead of each refresh."""
     import time
 
     deadline = time.monotonic() + timeout_s
@@ -263,9 +266,12 @@ def _refresh_boards_until(page, cls: str, needle: str, timeout_s: float = 30.0):
         loc = page.locator(f".{cls}")
         if loc.count() and needle in loc.first.inner_text():
             return
+        if before is not None:
+            before()
         page.locator(".refresh-boards").click()
         page.wait_for_timeout(300)
-    raise AssertionError(f"{needle!r} not shown in .{cls}: {page.locator('.' + cls).all_inner_texts()}")
+    raise AssertionError(f"{needle!r} not shown in .{cls}: {page.locator('.' + cls).all_inner_texts()}; "
+                         f"errors shown: {page.locator('.ui-error').all_inner_texts()}")
 
 
 def test_the_config_view_shows_unit_and_range_refuses_out_of_range_and_applies_to_the_board(page, server):
