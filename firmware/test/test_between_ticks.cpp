@@ -80,7 +80,7 @@ TEST_CASE_FIXTURE(Sender, "a stream frame sent from its place is byte for byte t
 }
 
 TEST_CASE_FIXTURE(Sender, "without room in the transmit buffer, a stream frame is dropped and counted, its seq skipped") {
-  hal.tx_room = 60;  // less than the frame (57 bytes) and the reply reserve
+  hal.tx_room = 60;  // less than the frame (49 bytes) and the reply reserve
   CHECK_FALSE(link.send_stream_framed(frame, seq));
   CHECK(hal.tx.empty());
   CHECK(link.stats().tx_dropped == 1);

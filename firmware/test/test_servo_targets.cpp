@@ -121,6 +121,23 @@ TEST_CASE("a new host session gets the targets right after its reply") {
   CHECK(sent[echo].as<proto::ServoTargets>().target[3] == 777);
 }
 
+TEST_CASE("servo targets the transmit buffer had no room for go out once it has, not a period later") {
+  BoardBench b;
+  b.send(telemetry_at(250), 1);
+  b.run(5);
+  b.hal.tx_room = 45;  // room for a reply, not for a stream frame and the replies' reserve
+  b.send(servo_target(1, 2222), 2);
+  const std::vector<Sent> full = b.run(5);
+  CHECK(BoardBench::reply(full, 2).id == proto::MSG_ACK);
+  CHECK(targets_in(full).empty());
+  b.hal.tx_room = 512;
+  const std::vector<Sent> later = b.run(2);
+  const std::vector<proto::ServoTargets> got = targets_in(later);
+  REQUIRE(got.size() == 1);
+  CHECK(got[0].target[1] == 2222);
+  CHECK(first_of(later, proto::MSG_SERVO_TARGETS) < first_of(later, proto::MSG_TELEMETRY));
+}
+
 TEST_CASE("a board without servos sends no servo targets") {
   BoardBench b(proto::ROLE_THUMB, 3, 0);
   b.send(telemetry_at(250), 1);

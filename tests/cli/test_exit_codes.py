@@ -192,7 +192,7 @@ def test_every_documented_case(cli, given, command, code, says):
     assert argv[0] == "synhand"
     with GIVEN[given](cli):
         got, out, err = cli(*argv[1:])
-    assert got == int(code), f"{command}: exit {got}\n{err}"
+    assert got == int(code), f"{command}: exit {got}\n{out[-3000:]}{err}"
     assert _code(says) in out + err, f"{command}: the message does not say {says}:\n{out}{err}"
 
 

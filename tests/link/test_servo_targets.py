@@ -49,11 +49,10 @@ def test_after_a_board_reset_the_servos_read_their_boot_targets(sim_url, sim_of)
         assert _next_telemetry(b, 3)[-1].fields["position"][N_DC] == 4000
         b.command("reboot")
         deadline = time.monotonic() + 5.0
-        while time.monotonic() < deadline:  # the Board restores the session, telemetry included
-            f = b.latest.get("telemetry")
-            if f is not None and f.fields["position"][N_DC] == 0 and b.counters.stream_frames["telemetry"] > 3:
-                break
-            time.sleep(0.05)
+        while b.counters.stream_frames["event"] == 0 or b.servo_targets != [0, 0, 0, 0]:
+            assert time.monotonic() < deadline, "no boot event"
+            time.sleep(0.02)
+        b.set_telemetry(200)  # (the Board restores it too; asked here, so the frames below do not wait for that)
         frames = _next_telemetry(b, 5)
         assert [f.fields["position"][N_DC:] for f in frames] == [[0, 0, 0, 0]] * 5
         assert b.latest["servo_targets"].fields["target"] == [0, 0, 0, 0]

@@ -105,6 +105,11 @@ Firmware::Firmware(Hal& hal, const BoardInfo& info)
 
 void Firmware::begin() {
   const uint32_t now = hal_.micros();
+  // A delimiter first: a reset that cut a frame short leaves the host's decoder inside it, and
+  // the boot event would be judged as that frame's rest (a CRC error, the event lost, and with
+  // it the host's restoring of its session). Alone, it is an empty frame the host skips.
+  const uint8_t delimiter = 0;
+  hal_.serial_write(&delimiter, 1);
   send_event(proto::EVENTCODE_BOOT, hal_.reset_cause(), now);
   if (hal_.reset_cause() == HAL_RESET_WATCHDOG) {
     // The watchdog fired unasked: the firmware hung. A record of this boot for the host to read
@@ -453,9 +458,9 @@ void Firmware::background() {
       send_accel();
     } else if (servo_targets_due_) {
       // Ahead of telemetry, whose frames the host completes with them: a frame sent after a
-      // servo's set_position has the new target behind it on the host.
-      if (slack < kTelemetryFrameSlackUs) return;
-      send_servo_targets();
+      // servo's set_position has the new target behind it on the host. Without room in the
+      // transmit buffer it waits for the next pass (the host has no other copy of them).
+      if (slack < kTelemetryFrameSlackUs || !send_servo_targets()) return;
     } else if (telemetry_ready_) {
       if (slack < kTelemetryFrameSlackUs) return;
       hal_.trace(HAL_TRACE_TELEMETRY_BEGIN);
@@ -506,14 +511,15 @@ void Firmware::snapshot_telemetry(uint32_t now_us) {
   telemetry_ready_ = true;
 }
 
-void Firmware::send_servo_targets() {
+bool Firmware::send_servo_targets() {
   // The servos' targets, 0 for absent servos (set_position refuses them), as they stand: sent
   // between the ticks when they change (not in every telemetry frame: 8 bytes of ~50 there, and
-  // not from the command's handler: a servo's set_position would cost 1 k cycles more).
-  servo_targets_due_ = false;
+  // not from the command's handler: a servo's set_position would cost 1 k cycles more). Still
+  // due when the transmit buffer had no room (a dropped one counts in the stream's seq).
   proto::ServoTargets m;
   memcpy(m.target, servo_target_, sizeof servo_target_);
-  link_.send_stream(m, servo_targets_seq_);
+  servo_targets_due_ = !link_.send_stream(m, servo_targets_seq_);
+  return !servo_targets_due_;
 }
 
 void Firmware::send_telemetry() {

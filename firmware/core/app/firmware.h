@@ -90,7 +90,7 @@ class Firmware {
   void snapshot_telemetry(uint32_t now_us);
   void send_telemetry();
   void send_accel();
-  void send_servo_targets();
+  bool send_servo_targets();  // false: no room, still due
   void sample_accel(uint32_t now_us);
   void send_event(uint8_t code, uint32_t arg, uint32_t now_us);
   void eeprom_failed(uint8_t store, uint32_t now_us);  // store: proto EepromStore
