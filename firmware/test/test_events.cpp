@@ -45,6 +45,31 @@ TEST_CASE("events at boot: the reset cause, why the defaults, no journal") {
         std::vector<uint32_t>{proto::CONFIGDEFAULTSREASON_CORRUPT});
 }
 
+TEST_CASE("the boot event reaches a host whose decoder a reset left inside a frame") {
+  // What the host had of a frame the reset cut short: the first half of one, no delimiter.
+  uint8_t payload[proto::Telemetry::kLen];
+  for (uint8_t i = 0; i < sizeof payload; ++i) payload[i] = static_cast<uint8_t>(0x11 + i);
+  uint8_t torn[proto::kMaxWireFrame];
+  const uint8_t n = frame_encode(torn, proto::Telemetry::kId, 9, payload, sizeof payload);
+  std::vector<uint8_t> wire(torn, torn + n / 2);
+  // Then what a board sends from its boot.
+  FakeHal hal;
+  hal.cause = HAL_RESET_EXTERNAL;
+  const BoardInfo info{proto::ROLE_FINGERS, 4, 4, false, 0x1234};
+  Firmware fw(hal, info);
+  fw.begin();
+  wire.insert(wire.end(), hal.tx.begin(), hal.tx.end());
+  FrameDecoder host;
+  uint32_t boot_cause = 0xFFFFFFFFu;
+  for (uint8_t byte : wire) {
+    if (host.push(byte) != FrameDecoder::kFrame || host.id() != proto::MSG_EVENT) continue;
+    proto::Event e;
+    e.unpack(host.payload());
+    if (e.code == proto::EVENTCODE_BOOT) boot_cause = e.arg;
+  }
+  CHECK(boot_cause == proto::RESETCAUSE_EXTERNAL);
+}
+
 TEST_CASE("config_saved carries the layout version, journal_restored the record's seq") {
   FakeHal kept;
   {
