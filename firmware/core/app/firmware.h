@@ -136,7 +136,7 @@ class Firmware {
   uint16_t heartbeat_seq_;
   uint16_t event_seq_;
   uint16_t servo_targets_seq_;
-  bool servo_targets_due_;  // the once-a-second servo_targets, waiting for time
+  bool servo_targets_due_;  // servo_targets to send between the ticks (changed, asked, periodic, or no room last time)
 
   // Accelerometer batching: the scale is applied in the integer domain.
   bool accel_on_;
