@@ -50,7 +50,22 @@ def test_a_killed_trial_keeps_a_current_meta_json_and_is_analysed_as_interrupted
                     pass
             time.sleep(0.2)
         assert folder is not None, "no recording appeared"
-        time.sleep(3.0)  # well into the perturbation
+        # Well into the perturbation: its first leg out and back (2 × 2.5 s, 100 mm along z)
+        # is recorded. The first leg alone peaks at 0.09 m/s², 6-9 σ of the filtered noise:
+        # a crash within it can leave too little to find the start, and the analysis then
+        # rightly says so.
+        start_s = None
+        while time.monotonic() < deadline:
+            try:
+                m = _meta(folder)
+            except ValueError:
+                time.sleep(0.2)
+                continue
+            start_s = start_s or (m.get("perturbation") or {}).get("start_s")
+            if start_s is not None and m.get("duration_s", 0.0) >= start_s + 5.5:
+                break
+            time.sleep(0.2)
+        assert start_s is not None, "the perturbation never started"
     finally:
         p.send_signal(signal.SIGKILL)
         p.wait(timeout=30)
@@ -67,7 +82,8 @@ def test_a_killed_trial_keeps_a_current_meta_json_and_is_analysed_as_interrupted
     s = json.loads(out)
     (t,) = s["trials"]
     assert t["status"] == "interrupted" and "reason unknown" in t["reason"] and "perturbation phase" in t["reason"]
-    assert t["perturbation_start_s"] is not None  # its data up to the crash is analysed
+    # its data up to the crash is analysed
+    assert t["perturbation_start_s"] is not None, (t["flags"], t["notes"], t["perturbation_snr"])
     assert [e["trial_id"] for e in s["excluded_from_statistics"]] == [folder.name]
 
 
