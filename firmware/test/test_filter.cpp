@@ -114,15 +114,15 @@ TEST_CASE("current filter: kind and length from the config") {
   f.configure(FILTER_MOVING_AVERAGE, 4);
   f.step(0);
   f.step(100);
-  CHECK(f.value_q10() == 25 * 1024);
+  CHECK(f.value_q6() == 25 * 64);
   f.configure(FILTER_IIR, 16);
   f.step(0);
   f.step(160);
-  CHECK(f.value_q10() == 10 * 1024);
+  CHECK(f.value_q6() == 10 * 64);
   CHECK(f.kind() == FILTER_IIR);
 }
 
-TEST_CASE("current filter: full-scale steps do not wrap, both kinds settle exactly") {
+TEST_CASE("current filter: full-scale steps do not wrap, both kinds settle to within 2^(shift-1) of Q6") {
   for (uint8_t kind = 0; kind < 2; ++kind) {
     const uint8_t lens[] = {1, 16, 50, 64};
     for (uint8_t len : lens) {
@@ -135,14 +135,41 @@ TEST_CASE("current filter: full-scale steps do not wrap, both kinds settle exact
         CHECK(y >= prev);  // monotonic: no wrap-around on the way up
         prev = y;
       }
-      CHECK(f.value_q10() == doctest::Approx(1023 * 1024).epsilon(0.001));
+      CHECK(f.value_q6() == doctest::Approx(1023 * 64).epsilon(0.002));
+      // 2^(shift-1) of Q6, from below after a rise and from above after a fall: half a count at
+      // shift 6 (the rise stops one Q6 unit nearer)
+      const unsigned band = f.shift() ? 1u << (f.shift() - 1) : 0u;
+      if (kind == FILTER_IIR) CHECK(1023u * 64u - f.value_q6() <= band);
       for (int i = 0; i < 2000; ++i) f.step(0);
-      CHECK(f.value_q10() <= 32);  // within 2^(shift-1) of Q10: 0.03 counts at shift 6
+      CHECK(f.value_q6() <= (kind == FILTER_IIR ? band : 0u));
       if (len == 1) continue;  // no averaging at length 1
       // the thesis' operating range: 20..30 counts (0.2-0.3 A), resolved below one count
       for (int i = 0; i < 2000; ++i) f.step(static_cast<uint16_t>(20 + (i & 1)));
-      CHECK(f.value_q10() >= 20 * 1024 + 256);
-      CHECK(f.value_q10() <= 20 * 1024 + 768);
+      CHECK(f.value_q6() >= 20 * 64 + 16);
+      CHECK(f.value_q6() <= 20 * 64 + 48);
     }
+  }
+}
+
+TEST_CASE("current filter: the IIR's unsigned step is y += (x - y + 2^(s-1)) >> s, exactly, for any state and sample") {
+  // The signed formula in 32 bits against the filter's two unsigned branches, every shift the
+  // config can give, the whole 10-bit input range against states across the whole Q6 range.
+  for (uint8_t len = 1; len <= CurrentFilter::kMaxLength; ++len) {
+    CurrentFilter f;
+    f.configure(FILTER_IIR, len);
+    const uint8_t s = f.shift();
+    uint32_t lcg = 12345u + len;
+    f.step(0);
+    int32_t y = 0;
+    long mismatches = 0;
+    for (int i = 0; i < 20000; ++i) {
+      lcg = lcg * 1103515245u + 12345u;
+      // long runs at the rails and random samples between: the state visits both extremes
+      const uint16_t adc = (i / 500) % 3 == 0 ? 1023 : ((i / 500) % 3 == 1 ? 0 : static_cast<uint16_t>((lcg >> 8) % 1024));
+      const int32_t d = static_cast<int32_t>(adc) * 64 - y;
+      y += (d + (s ? (1L << (s - 1)) : 0)) >> s;
+      if (f.step(adc) != static_cast<uint16_t>(y)) ++mismatches;
+    }
+    CHECK_MESSAGE(mismatches == 0, "length ", int(len), " shift ", int(s));
   }
 }

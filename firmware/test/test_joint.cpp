@@ -303,7 +303,10 @@ TEST_CASE("joint: overcurrent flag above the configured limit") {
   in.current_adc = 60;  // 586 mA
   for (int i = 0; i < 100; ++i) j.update(in);
   CHECK((j.flags() & JOINT_FLAG_OVERCURRENT) != 0);
-  CHECK(j.current_abs_ma() == 586);
+  // 60 counts are 585.9 mA; the filter, 0.03 counts short after 100 ticks, reads within its
+  // settling band of 1/8 count (filter.h) below that
+  CHECK(j.current_abs_ma() >= 585);
+  CHECK(j.current_abs_ma() <= 586);
 }
 
 TEST_CASE("joint: motor polarity and PWM limit") {

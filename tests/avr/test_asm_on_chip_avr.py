@@ -1,7 +1,8 @@
 """The AVR-only assembly of the firmware run on the chip under simavr against plain references,
 each by a small program of firmware/test/avr/ that prints PASS <n> or its first failure:
-- fixed_point_check.cpp: the 16x32 multiplies of firmware/core/control/fixed_point.h (the
-  control tick) against the compiler's own 64-bit product: edge values, every 16-bit a, random pairs;
+- fixed_point_check.cpp: the multiplies and the saturating 16-bit sum and difference of
+  firmware/core/control/fixed_point.h (the control tick) against the compiler's own 64-bit product
+  and 32-bit arithmetic: edge values, every 16-bit a, random pairs;
 - frame_check.cpp: the check's 7-bit groups (firmware/core/link/frame.h), the CRC-32 and the
   one-pass COBS + CRC encoder (firmware/avr/crc32_avr.cpp) against the groups' definition, a
   bitwise CRC, the published check value, and cobs_encode followed by crc32_update."""
@@ -20,7 +21,7 @@ pytestmark = pytest.mark.avr
 
 CHECKS = {
     # program: (the firmware sources it links, the least number of cases it must report)
-    "fixed_point_check.cpp": ((), 2 * 65536),
+    "fixed_point_check.cpp": ((), 2 * 65536 + 4 * 2 * 65536),
     "frame_check.cpp": (("avr/crc32_avr.cpp", "core/link/cobs.cpp"), 5000),
 }
 

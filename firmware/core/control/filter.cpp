@@ -56,7 +56,8 @@ uint8_t iir_shift_for_length(uint16_t length) {
 }
 
 CurrentFilter::CurrentFilter()
-    : y_q10_(0), sum_(0), recip_q15_(2048), round_(8), len_(16), pos_(0), shift_(4), kind_(FILTER_IIR), primed_(false) {
+    : y_q6_(0), sum_(0), recip_q15_(2048), round_up_(8), round_dn_(7), len_(16), pos_(0), shift_(4), kind_(FILTER_IIR),
+      primed_(false) {
   configure(FILTER_IIR, 16);
 }
 
@@ -67,18 +68,19 @@ void CurrentFilter::configure(uint8_t kind, uint8_t length) {
   len_ = length;
   recip_q15_ = static_cast<uint16_t>((32768u + len_ / 2) / len_);
   shift_ = iir_shift_for_length(length);
-  if (shift_ > 10) shift_ = 10;
-  round_ = shift_ ? static_cast<uint16_t>(1u << (shift_ - 1)) : 0;
+  if (shift_ > 6) shift_ = 6;  // 64 samples, the longest
+  round_up_ = shift_ ? static_cast<uint8_t>(1u << (shift_ - 1)) : 0;
+  round_dn_ = shift_ ? static_cast<uint8_t>(round_up_ - 1) : 0;
   primed_ = false;
 }
 
-uint32_t CurrentFilter::prime(uint16_t adc) {
+uint16_t CurrentFilter::prime(uint16_t adc) {
   for (uint8_t i = 0; i < len_; ++i) ring_[i] = adc;
   sum_ = static_cast<uint16_t>(adc * len_);
   pos_ = 0;
-  y_q10_ = static_cast<uint32_t>(adc) << 10;
+  y_q6_ = static_cast<uint16_t>(adc * 64u);
   primed_ = true;
-  return y_q10_;
+  return y_q6_;
 }
 
 }  // namespace synhand

@@ -93,9 +93,16 @@ class MovingAverageN : public MovingAverage {
 
 // The joint's current-sense filter: either kind, chosen by config (protocol current_filter,
 // current_filter_len). The IIR's alpha is 1/length rounded to the nearest power of two.
-// Specialised for 10-bit ADC samples: output in Q10 counts (the IIR state needs more
-// fraction bits than its shift, or it settles up to 2^(shift-1) LSB short; Q10 makes the
-// conversion to mA a byte-aligned 625/2^16), the moving-average sum in 16 bits (64·1023).
+// Specialised for 10-bit ADC samples on the 1 kHz path, all in 16 bits:
+// - output and IIR state in Q6 counts (1023·64 < 2^16): the conversion to mA is the high half
+//   of one 16x16 product;
+// - the IIR's difference taken unsigned on either side of the state, so it never needs a 17th
+//   bit, rounded to nearest exactly as y += (x - y + 2^(s-1)) >> s. With 6 fraction bits it
+//   settles within 2^(s-1) of Q6 of a constant input, from below when the input rose and from
+//   above when it fell: 1/8 count (1.2 mA) at the default alpha 1/16, half a count at the
+//   longest (1/64), within the ADC's half LSB either way. (A 24-bit Q14 state settles exactly
+//   and costs the joint update ~25 cycles more.)
+// - the moving-average sum in 16 bits (64·1023).
 // The moving-average ring costs 2 bytes per sample per joint whichever kind is selected
 // (no dynamic allocation): 512 bytes for 4 joints at 64. A board that never uses the moving
 // average can build with a smaller maximum.
@@ -109,44 +116,50 @@ class CurrentFilter {
   CurrentFilter();
   void configure(uint8_t kind, uint8_t length);
   void reset() { primed_ = false; }
-  SYNHAND_ALWAYS_INLINE uint32_t step(uint16_t adc);  // 0..1023 in, Q10 counts out
-  uint32_t value_q10() const { return y_q10_; }
+  SYNHAND_ALWAYS_INLINE uint16_t step(uint16_t adc);  // 0..1023 in, Q6 counts out
+  uint16_t value_q6() const { return y_q6_; }
   uint8_t kind() const { return kind_; }
   uint8_t length() const { return len_; }
+  uint8_t shift() const { return shift_; }
 
  private:
   CurrentFilter(const CurrentFilter&) = delete;
   CurrentFilter& operator=(const CurrentFilter&) = delete;
-  uint32_t prime(uint16_t adc);
+  uint16_t prime(uint16_t adc);
 
-  uint32_t y_q10_;      // output (the IIR's state)
+  uint16_t y_q6_;       // output (the IIR's state)
   uint16_t sum_;        // moving average: sum of the ring
   uint16_t recip_q15_;  // 32768 / length
-  uint16_t round_;      // IIR: half of 2^shift
+  uint8_t round_up_;    // IIR: 2^(s-1), added to a rising difference
+  uint8_t round_dn_;    // IIR: 2^(s-1) - 1, added to a falling one (the floor on the negative side)
   uint8_t len_;
   uint8_t pos_;
-  uint8_t shift_;       // IIR
+  uint8_t shift_;       // IIR, 0..6
   uint8_t kind_;
   bool primed_;
   uint16_t ring_[kMaxLength];  // last, so the fields above stay within short reach
 };
+static_assert(SYNHAND_CURRENT_FILTER_MAX_LEN >= 1 && SYNHAND_CURRENT_FILTER_MAX_LEN <= 64,
+              "the current filter's sum and state are 16 bits: 64 samples of 1023 at most");
 
-SYNHAND_ALWAYS_INLINE uint32_t CurrentFilter::step(uint16_t adc) {
+SYNHAND_ALWAYS_INLINE uint16_t CurrentFilter::step(uint16_t adc) {
   if (adc > 1023) adc = 1023;
   if (!primed_) return prime(adc);
+  uint16_t y = y_q6_;
   if (kind_ == FILTER_IIR) {
-    // adc·1024 as (adc·4)·256: a byte move, where a 10-bit shift of a 32-bit value is a loop.
-    const int32_t x = static_cast<int32_t>(static_cast<uint16_t>(adc << 2)) << 8;
-    const int32_t d = x - static_cast<int32_t>(y_q10_);
-    y_q10_ = static_cast<uint32_t>(static_cast<int32_t>(y_q10_) + ((d + round_) >> shift_));
+    const uint16_t x = mulu16x8_lo16(adc, 64);
+    // 65472 + 32 at most on either side: no wrap
+    if (x >= y) y = static_cast<uint16_t>(y + (static_cast<uint16_t>(x - y + round_up_) >> shift_));
+    else y = static_cast<uint16_t>(y - (static_cast<uint16_t>(y - x + round_dn_) >> shift_));
   } else {
     sum_ = static_cast<uint16_t>(sum_ + adc - ring_[pos_]);
     ring_[pos_] = adc;
     if (++pos_ >= len_) pos_ = 0;
-    // mean·1024 = sum·(32768/len) / 32; exact for power-of-two lengths
-    y_q10_ = (static_cast<uint32_t>(sum_) * recip_q15_ + 16u) >> 5;
+    // mean·64 = sum·(32768/len) / 512; exact for power-of-two lengths
+    y = static_cast<uint16_t>((mulu16x16(sum_, recip_q15_) + 256u) >> 9);
   }
-  return y_q10_;
+  y_q6_ = y;
+  return y;
 }
 
 // shift for an IIR that averages about `length` samples: round(log2(length)), 0..12.

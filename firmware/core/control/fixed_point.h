@@ -30,6 +30,58 @@ inline int16_t sat16(int32_t v) {
 
 inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 
+// a - b and a + b saturated to int16. On the AVR a subtraction and a branch on its overflow
+// flag (4 cycles when nothing saturates): GCC's __builtin_sub_overflow compares signs instead
+// (~15), and sat16(int32_t(a) - b) widens both operands and compares 32 bits (~25).
+SYNHAND_ALWAYS_INLINE int16_t sub_sat16(int16_t a, int16_t b) {
+#if defined(__AVR__)
+  __asm__("sub  %A[r], %A[b]\n\t" "sbc  %B[r], %B[b]\n\t" "brvc 1f\n\t"
+          // overflowed: the true result has the sign the computed one has not
+          "bst  %B[r], 7\n\t" "clr  %A[r]\n\t" "clr  %B[r]\n\t" "brts 2f\n\t"
+          "sec\n\t" "ror  %B[r]\n\t" "rjmp 1f\n\t"           // -32768
+          "2:\n\t" "com  %A[r]\n\t" "com  %B[r]\n\t" "lsr  %B[r]\n\t"  // 32767
+          "1:\n\t"
+          : [r] "+r"(a)
+          : [b] "r"(b));
+  return a;
+#else
+  const int32_t r = static_cast<int32_t>(a) - b;
+  return r > 32767 ? static_cast<int16_t>(32767) : (r < -32768 ? static_cast<int16_t>(-32768) : static_cast<int16_t>(r));
+#endif
+}
+SYNHAND_ALWAYS_INLINE int16_t add_sat16(int16_t a, int16_t b) {
+#if defined(__AVR__)
+  __asm__("add  %A[r], %A[b]\n\t" "adc  %B[r], %B[b]\n\t" "brvc 1f\n\t"
+          "bst  %B[r], 7\n\t" "clr  %A[r]\n\t" "clr  %B[r]\n\t" "brts 2f\n\t"
+          "sec\n\t" "ror  %B[r]\n\t" "rjmp 1f\n\t"
+          "2:\n\t" "com  %A[r]\n\t" "com  %B[r]\n\t" "lsr  %B[r]\n\t"
+          "1:\n\t"
+          : [r] "+r"(a)
+          : [b] "r"(b));
+  return a;
+#else
+  const int32_t r = static_cast<int32_t>(a) + b;
+  return r > 32767 ? static_cast<int16_t>(32767) : (r < -32768 ? static_cast<int16_t>(-32768) : static_cast<int16_t>(r));
+#endif
+}
+
+// a · b (mod 2^16) for an 8-bit b: two MULs on the AVR, where -Os makes a product by a
+// constant power of two (adc · 64) a shift loop.
+SYNHAND_ALWAYS_INLINE uint16_t mulu16x8_lo16(uint16_t a, uint8_t b) {
+#if defined(__AVR__)
+  uint16_t r;
+  __asm__("mul  %A[a], %[b]\n\t" "movw %A[r], r0\n\t"
+          "mul  %B[a], %[b]\n\t" "add  %B[r], r0\n\t"
+          "clr  __zero_reg__\n\t"
+          : [r] "=&r"(r)
+          : [a] "r"(a), [b] "r"(b)
+          : "r0");
+  return r;
+#else
+  return static_cast<uint16_t>(a * static_cast<uint16_t>(b));
+#endif
+}
+
 // a · b (mod 2^32) for a 16-bit a. On the AVR a library call costs more than its multiplies:
 // its operands and result sit in fixed registers (the caller moves them there and spills what
 // it kept in the call-clobbered ones). Inline, the seven 8x8 MULs of the low 32 bits of the
@@ -83,6 +135,27 @@ SYNHAND_ALWAYS_INLINE int32_t mulu16x32(uint16_t a, int32_t b) {
   return static_cast<int32_t>(r);
 #else
   return static_cast<int32_t>(static_cast<uint32_t>(a) * static_cast<uint32_t>(b));
+#endif
+}
+
+// a · b for unsigned 16-bit operands, all 32 bits: four MULs inline on the AVR (its library
+// call would fix the registers, as for mul16x32).
+SYNHAND_ALWAYS_INLINE uint32_t mulu16x16(uint16_t a, uint16_t b) {
+#if defined(__AVR__)
+  uint32_t r;
+  uint8_t z;
+  __asm__("mul  %A[a], %A[b]\n\t" "movw %A[r], r0\n\t"
+          "mul  %B[a], %B[b]\n\t" "movw %C[r], r0\n\t"
+          "clr  %[z]\n\t"
+          "mul  %A[a], %B[b]\n\t" "add %B[r], r0\n\t" "adc %C[r], r1\n\t" "adc %D[r], %[z]\n\t"
+          "mul  %B[a], %A[b]\n\t" "add %B[r], r0\n\t" "adc %C[r], r1\n\t" "adc %D[r], %[z]\n\t"
+          "clr  __zero_reg__\n\t"
+          : [r] "=&r"(r), [z] "=&r"(z)
+          : [a] "r"(a), [b] "r"(b)
+          : "r0");
+  return r;
+#else
+  return static_cast<uint32_t>(a) * b;
 #endif
 }
 

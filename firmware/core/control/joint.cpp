@@ -156,7 +156,7 @@ SYNHAND_ALWAYS_INLINE int16_t Joint::measure_position(int32_t count) const {
   if (dc > count_lim_) dc = count_lim_;
   else if (dc < -count_lim_) dc = -count_lim_;
   const int32_t p = mul16x32(static_cast<int16_t>(dc), pos_per_count_q16_);
-  return sat16(((p + 0x8000L) >> 16) + zero_frac_);
+  return add_sat16(static_cast<int16_t>((p + 0x8000L) >> 16), zero_frac_);  // |p| < 2^31 - 2^15: no wrap
 }
 
 int16_t Joint::current_ma() const { return pwm_ < 0 ? static_cast<int16_t>(-i_abs_ma_) : i_abs_ma_; }
@@ -210,7 +210,7 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update(const
     hold_pending_ = false;
   }
 
-  i_abs_ma_ = current_ma_from_adc_q10(filter_.step(in.current_adc));
+  i_abs_ma_ = current_ma_from_adc_q6(filter_.step(in.current_adc));
   if (i_abs_ma_ > limit_ma_) flags |= JOINT_FLAG_OVERCURRENT;
 
   int16_t regulate = regulate_ma_;
@@ -228,8 +228,8 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update(const
   int16_t out;
   if (mode_ == JOINT_POSITION) {
     // Inside the deadband the loop sees no error: the integrator keeps what holds the joint.
-    const int32_t e = static_cast<int32_t>(target_pos_) - pos_;
-    const int16_t sp = (e <= deadband_ && e >= -deadband_) ? pos_ : target_pos_;
+    const int16_t e = sub_sat16(target_pos_, pos_);
+    const int16_t sp = (e <= deadband_ && e >= static_cast<int16_t>(-deadband_)) ? pos_ : target_pos_;
     out = pos_pid_.update_periods(sp, pos_, n);
   } else {
     flags_ = flags;

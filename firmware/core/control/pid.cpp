@@ -24,7 +24,7 @@ int16_t bound_for(int32_t gain, int32_t limit, int16_t cap) {
 inline int16_t clamp16(int16_t v, int16_t lim) { return v > lim ? lim : (v < -lim ? static_cast<int16_t>(-lim) : v); }
 
 // setpoint - measurement in 16 bits, saturated.
-inline int16_t error16(int16_t sp, int16_t meas) { return sat16(static_cast<int32_t>(sp) - meas); }
+inline int16_t error16(int16_t sp, int16_t meas) { return sub_sat16(sp, meas); }
 }  // namespace
 
 Pid::Pid()
@@ -130,9 +130,8 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
 
   // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
   if (kd_q12_) {
-    const int32_t dm32 = has_prev_ ? static_cast<int32_t>(measurement) - prev_meas_ : 0;
     // 2047 LSB per tick is beyond any joint speed (204 rad/s) and keeps dm·16 in 16 bits.
-    int16_t dm = static_cast<int16_t>(dm32 > 2047 ? 2047 : (dm32 < -2047 ? -2047 : dm32));
+    int16_t dm = has_prev_ ? clamp16(sub_sat16(measurement, prev_meas_), 2047) : 0;
     if (ticks > 1) dm = div_small(dm, ticks);
     d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
     pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);

@@ -57,9 +57,10 @@ inline int16_t current_ma_from_adc_q8(int32_t counts_q8) {
   // 625/2^14 = 2500/2^16: the shift by 16 is a byte move on the AVR, a shift by 14 a loop.
   return static_cast<int16_t>((counts_q8 * 2500 + 32768) >> 16);
 }
-// For the joint's current filter, Q10 counts: 625/2^6/2^10 = 625/2^16, a byte-aligned shift.
-inline int16_t current_ma_from_adc_q10(uint32_t counts_q10) {
-  return static_cast<int16_t>((static_cast<uint32_t>(mulu16x32(625u, static_cast<int32_t>(counts_q10))) + 32768u) >> 16);  // 1023·1024·625 < 2^32
+// For the joint's current filter, Q6 counts: 625/2^6/2^6 = 10000/2^16, the high half of a 16x16
+// product (65472·10000 < 2^32).
+inline int16_t current_ma_from_adc_q6(uint16_t counts_q6) {
+  return static_cast<int16_t>((mulu16x16(counts_q6, 10000u) + 32768u) >> 16);
 }
 uint16_t adc_counts_for_current_ma(int16_t ma);
 

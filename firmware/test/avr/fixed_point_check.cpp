@@ -1,6 +1,7 @@
 // fixed_point_check.cpp — the AVR-only inline assembly of core/control/fixed_point.h checked on
-// the chip (under simavr) against the compiler's own 64-bit product: edge values, every 16-bit
-// a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
+// the chip (under simavr) against plain C: the multiplies against the compiler's own 64-bit
+// product, the saturating 16-bit sum and difference against 32-bit arithmetic; edge values, every
+// 16-bit a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
 // USART0, then sleeps. Built and run by tests/avr/test_asm_on_chip_avr.py.
 #include <stdint.h>
 #include <stdio.h>
@@ -8,8 +9,12 @@
 #include "chip_check.h"
 #include "core/control/fixed_point.h"
 
+using synhand::add_sat16;
 using synhand::mul16x32;
+using synhand::mulu16x16;
 using synhand::mulu16x32;
+using synhand::mulu16x8_lo16;
+using synhand::sub_sat16;
 
 namespace {
 
@@ -36,6 +41,30 @@ bool check(int16_t a, int32_t b) {
   return false;
 }
 
+volatile int16_t vb16;
+volatile uint8_t vb8;
+
+int16_t sat(int32_t v) { return static_cast<int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v)); }
+
+// The 16-bit helpers for one pair: b's low byte is the 8-bit operand.
+bool check16(int16_t a, int16_t b) {
+  va = a;
+  vb16 = b;
+  vb8 = static_cast<uint8_t>(b);
+  const int16_t d = sub_sat16(va, vb16), s = add_sat16(va, vb16);
+  const uint32_t p = mulu16x16(static_cast<uint16_t>(va), static_cast<uint16_t>(vb16));
+  const uint16_t p8 = mulu16x8_lo16(static_cast<uint16_t>(va), vb8);
+  const int16_t want_d = sat(static_cast<int32_t>(va) - vb16), want_s = sat(static_cast<int32_t>(va) + vb16);
+  const uint32_t want_p = static_cast<uint32_t>(static_cast<uint16_t>(va)) * static_cast<uint16_t>(vb16);
+  const uint16_t want_p8 = static_cast<uint16_t>(static_cast<uint32_t>(static_cast<uint16_t>(va)) * vb8);
+  n += 4;
+  if (d == want_d && s == want_s && p == want_p && p8 == want_p8) return true;
+  fprintf(chip_check::out(), "FAIL a=%d b=%d sub_sat16=%d want %d add_sat16=%d want %d mulu16x16=%lu want %lu "
+          "mulu16x8_lo16=%u want %u\n", a, b, d, want_d, s, want_s, static_cast<unsigned long>(p),
+          static_cast<unsigned long>(want_p), p8, want_p8);
+  return false;
+}
+
 bool run() {
   static const int32_t edges_b[] = {0, 1, -1, 2, 255, 256, 65535, 65536, -65536, 0x7FFF, 0x8000, 0x7FFFFFFFL,
                                     -0x7FFFFFFFL - 1, 0x12345678L, -0x12345678L, 0x00FF00FFL, 0x7F7F7F7FL, 19660,
@@ -50,6 +79,21 @@ bool run() {
   for (uint16_t i = 0; i < 20000; ++i) {
     const uint32_t r = next();
     if (!check(static_cast<int16_t>(r), static_cast<int32_t>(next()))) return false;
+  }
+  // the 16-bit helpers: the edges against each other (every overflow and its border), every a
+  // against a few b, and random pairs
+  static const int16_t edges16[] = {0, 1, -1, 2, -2, 64, 127, 128, -128, 255, 256, 16383, 16384, -16384, 32766, 32767,
+                                    -32767, -32768, 10000, -10000, 1023};
+  for (int16_t a : edges16)
+    for (int16_t b : edges16)
+      if (!check16(a, b)) return false;
+  for (int32_t a = -32768; a <= 32767; a += 1) {
+    if (!check16(static_cast<int16_t>(a), static_cast<int16_t>(32767 - (a & 0x3FFF)))) return false;
+    if (!check16(static_cast<int16_t>(a), static_cast<int16_t>(-32768 + (a & 0x7F)))) return false;
+  }
+  for (uint16_t i = 0; i < 20000; ++i) {
+    const uint32_t r = next();
+    if (!check16(static_cast<int16_t>(r), static_cast<int16_t>(r >> 16))) return false;
   }
   return true;
 }
