@@ -65,6 +65,64 @@ SYNHAND_ALWAYS_INLINE int16_t add_sat16(int16_t a, int16_t b) {
 #endif
 }
 
+// a - b in 16 bits, and whether it wrapped (the AVR's overflow flag; GCC's
+// __builtin_sub_overflow compares signs there instead).
+SYNHAND_ALWAYS_INLINE bool sub_overflows16(int16_t a, int16_t b, int16_t* r) {
+#if defined(__AVR__)
+  uint8_t v;
+  __asm__("clr  %[v]\n\t" "sub  %A[r], %A[b]\n\t" "sbc  %B[r], %B[b]\n\t" "brvc 1f\n\t" "inc  %[v]\n\t" "1:\n\t"
+          : [r] "+r"(a), [v] "=&r"(v)
+          : [b] "r"(b));
+  *r = a;
+  return v != 0;
+#else
+  const int32_t d = static_cast<int32_t>(a) - b;
+  *r = static_cast<int16_t>(static_cast<uint16_t>(static_cast<uint32_t>(d)));
+  return d > 32767 || d < -32768;
+#endif
+}
+
+// floor(a · b / 256) for an unsigned 8-bit b: two MULs on the AVR (a ·(2^(8-s)) / 256 is a >> s
+// exactly, without the shift's loop).
+SYNHAND_ALWAYS_INLINE int16_t mul16x8_hi16(int16_t a, uint8_t b) {
+#if defined(__AVR__)
+  int16_t r;
+  __asm__("mul   %A[a], %[b]\n\t" "mov   %A[r], r1\n\t" "clr   %B[r]\n\t"
+          "mulsu %B[a], %[b]\n\t" "add   %A[r], r0\n\t" "adc   %B[r], r1\n\t"
+          "clr   __zero_reg__\n\t"
+          : [r] "=&r"(r)
+          : [a] "a"(a), [b] "a"(b)
+          : "r0");
+  return r;
+#else
+  return static_cast<int16_t>((static_cast<int32_t>(a) * b) >> 8);  // arithmetic: floor
+#endif
+}
+
+// a · b for a signed 16-bit a and an unsigned 16-bit b, all 32 bits: four MULs inline on the
+// AVR, where GCC calls __mulhisi3 (~40 cycles with its fixed registers).
+SYNHAND_ALWAYS_INLINE int32_t mul16x16su(int16_t a, uint16_t b) {
+#if defined(__AVR__)
+  uint32_t r;
+  uint8_t z;
+  __asm__("mul   %A[a], %A[b]\n\t" "movw  %A[r], r0\n\t"
+          "mulsu %B[a], %B[b]\n\t" "movw  %C[r], r0\n\t"
+          "clr   %[z]\n\t"
+          "mul   %A[a], %B[b]\n\t" "add   %B[r], r0\n\t" "adc   %C[r], r1\n\t" "adc   %D[r], %[z]\n\t"
+          // a's signed high byte times b's low byte: the product's sign extends into the top
+          // byte (mulsu leaves it in C), then it adds in
+          "mulsu %B[a], %A[b]\n\t" "sbc   %D[r], %[z]\n\t"
+          "add   %B[r], r0\n\t" "adc   %C[r], r1\n\t" "adc   %D[r], %[z]\n\t"
+          "clr   __zero_reg__\n\t"
+          : [r] "=&r"(r), [z] "=&r"(z)
+          : [a] "a"(a), [b] "a"(b)
+          : "r0");
+  return static_cast<int32_t>(r);
+#else
+  return static_cast<int32_t>(a) * static_cast<int32_t>(b);
+#endif
+}
+
 // a · b (mod 2^16) for an 8-bit b: two MULs on the AVR, where -Os makes a product by a
 // constant power of two (adc · 64) a shift loop.
 SYNHAND_ALWAYS_INLINE uint16_t mulu16x8_lo16(uint16_t a, uint8_t b) {

@@ -250,22 +250,29 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update(const
 
   // ---- current foldback: the PWM ceiling integrates (regulated level - |I|). Applied last,
   // so nothing exceeds it: a tripped motor gets no drive, not even to push back. ----
+  int16_t cap;
   if (regulate <= 0) {
     cap_q16_ = 0;
+    cap = 0;
   } else {
     const int16_t over = static_cast<int16_t>(regulate - i_abs_ma_);  // both within 0..10000
-    if (over < 0) {
-      // Above the regulated level the ceiling starts from the drive applied, not from where
-      // it stood (up to the PWM limit while the current was lower): otherwise it spends
-      // ~100 ms coming down before it limits anything, with the current past the limit.
-      const int16_t applied = pwm_ < 0 ? static_cast<int16_t>(-pwm_) : pwm_;
-      if (static_cast<int16_t>(cap_q16_ >> 16) > applied) cap_q16_ = static_cast<int32_t>(applied) << 16;
+    cap = static_cast<int16_t>(cap_q16_ >> 16);
+    // Below the regulated level with the ceiling at the PWM limit (the usual state), the step
+    // would only be clamped back: nothing to do.
+    if (over < 0 || cap != pwm_limit_ || static_cast<uint16_t>(cap_q16_) != 0) {
+      if (over < 0) {
+        // Above the regulated level the ceiling starts from the drive applied, not from where
+        // it stood (up to the PWM limit while the current was lower): otherwise it spends
+        // ~100 ms coming down before it limits anything, with the current past the limit.
+        const int16_t applied = pwm_ < 0 ? static_cast<int16_t>(-pwm_) : pwm_;
+        if (cap > applied) cap_q16_ = static_cast<int32_t>(applied) << 16;
+      }
+      int32_t step = mul16x16su(over, static_cast<uint16_t>(fold_q16_));
+      if (n != 1) step = mul_small(step, n);
+      cap_q16_ = clamp32(cap_q16_ + step, 0, static_cast<int32_t>(pwm_limit_) << 16);
+      cap = static_cast<int16_t>(cap_q16_ >> 16);
     }
-    int32_t step = static_cast<int32_t>(over) * fold_q16_;           // 16x16
-    if (n != 1) step = mul_small(step, n);
-    cap_q16_ = clamp32(cap_q16_ + step, 0, static_cast<int32_t>(pwm_limit_) << 16);
   }
-  const int16_t cap = static_cast<int16_t>(cap_q16_ >> 16);
   if (out > cap) {
     out = cap;
     flags |= JOINT_FLAG_CURRENT_LIMITED;

@@ -30,7 +30,7 @@ inline int16_t error16(int16_t sp, int16_t meas) { return sub_sat16(sp, meas); }
 Pid::Pid()
     : kp_q16_(0), ki_q24_(0), kd_q12_(0), integ_q16_(0), pd_q16_(0), prev_meas_(0), d_q4_(0), d_lim_q4_(1),
       e_lim_p_(32767), e_lim_i_(32767), out_min_(0), out_max_(0), out_(0), dt_nom_us_(1000), integ_frac_(0),
-      d_shift_(0), has_prev_(false) {}
+      d_shift_(0), d_alpha_q8_(0), has_d_(false), has_prev_(false) {}
 
 void Pid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   dt_nom_us_ = dt_nominal_us ? dt_nominal_us : 1000;
@@ -46,7 +46,9 @@ void Pid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   if (hi < lo) hi = lo;
   out_min_ = lo;
   out_max_ = hi;
-  d_shift_ = g.d_shift > 11 ? 11 : g.d_shift;
+  d_shift_ = g.d_shift > 8 ? 8 : g.d_shift;
+  d_alpha_q8_ = d_shift_ ? static_cast<uint8_t>(256u >> d_shift_) : 0;
+  has_d_ = kd_q12_ != 0;
   integ_q16_ = clamp32(integ_q16_, static_cast<int32_t>(out_min_ < 0 ? out_min_ : 0) * 65536L,
                        static_cast<int32_t>(out_max_ > 0 ? out_max_ : 0) * 65536L);
 }
@@ -76,16 +78,7 @@ void Pid::track(int16_t applied) {
   out_ = static_cast<int16_t>(a);
 }
 
-SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
-  const int32_t pd = pd_q16_;
-  // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
-  // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
-  int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
-  if (ticks != 1) inc = mul_small(inc, ticks);  // ticks <= 4 keeps |inc| <= 2^30
-  const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
-  integ_frac_ = static_cast<uint8_t>(frac);
-  integ_q16_ += (inc >> 8) + (frac >> 8);  // |integ| <= 2^28, |inc >> 8| <= 2^22
-
+int32_t Pid::saturate(int32_t pd) {
   // Dynamic clamp: the integrator stays within [out_min, out_max] (widened to 0), and when
   // the sum saturates it keeps exactly what brings the output to the limit (never less than
   // 0 on that side), the same bound as [out_min - (P+D), out_max - (P+D)] but compared only
@@ -116,7 +109,33 @@ SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
     }
     sum = min_q16;
   }
-  out_ = static_cast<int16_t>(round_q16(sum));
+  return sum;
+}
+
+SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
+  const int32_t pd = pd_q16_;
+  // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
+  // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
+  int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
+  if (ticks != 1) inc = mul_small(inc, ticks);  // ticks <= 4 keeps |inc| <= 2^30
+  const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
+  integ_frac_ = static_cast<uint8_t>(frac);
+  const int32_t integ = integ_q16_ + (inc >> 8) + (frac >> 8);  // |integ| <= 2^28, |inc >> 8| <= 2^22
+  integ_q16_ = integ;
+
+  // The clamps of saturate() act only at a limit. Compared by the integer parts in 16 bits
+  // (x < n·2^16 exactly when its upper half is below n): inside [out_min, out_max) neither the
+  // integrator nor the sum needs them, and the sum's upper half, rounded, is the output.
+  const int16_t ih = static_cast<int16_t>(integ >> 16);
+  if (ih >= out_min_ && ih < out_max_) {
+    const int32_t sum = pd + integ;
+    const int16_t sh = static_cast<int16_t>(sum >> 16);
+    if (sh >= out_min_ && sh < out_max_) {
+      out_ = static_cast<int16_t>(sh + ((static_cast<uint16_t>(sum) & 0x8000u) ? 1 : 0));  // round_q16(sum)
+      return out_;
+    }
+  }
+  out_ = static_cast<int16_t>(round_q16(saturate(pd)));
   return out_;
 }
 
@@ -129,11 +148,21 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
   int32_t pd = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
 
   // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
-  if (kd_q12_) {
+  if (has_d_) {
     // 2047 LSB per tick is beyond any joint speed (204 rad/s) and keeps dm·16 in 16 bits.
     int16_t dm = has_prev_ ? clamp16(sub_sat16(measurement, prev_meas_), 2047) : 0;
     if (ticks > 1) dm = div_small(dm, ticks);
-    d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
+    // d += (dm·16 - d) >> d_shift, the shift as a product by 2^(8 - d_shift); a difference
+    // beyond 16 bits (dm reversing by more than 2047 at once) in 32.
+    const int16_t x = static_cast<int16_t>(mulu16x8_lo16(static_cast<uint16_t>(dm), 16));
+    int16_t diff;
+    if (!d_alpha_q8_) {
+      d_q4_ = x;
+    } else if (!sub_overflows16(x, d_q4_, &diff)) {
+      d_q4_ = static_cast<int16_t>(d_q4_ + mul16x8_hi16(diff, d_alpha_q8_));
+    } else {
+      d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int32_t>(x) - d_q4_) >> d_shift_));
+    }
     pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
   }
   prev_meas_ = measurement;

@@ -33,7 +33,7 @@ struct PidGains {
   float kd;          // output LSB · s per input LSB, acting on the measurement
   int16_t out_min;   // output LSB, >= -kOutputLimit
   int16_t out_max;   // output LSB, <= kOutputLimit
-  uint8_t d_shift;   // derivative low-pass: alpha = 2^-d_shift per tick (0 = unfiltered)
+  uint8_t d_shift;   // derivative low-pass: alpha = 2^-d_shift per tick (0 = unfiltered), 0..8
 };
 
 class Pid {
@@ -71,6 +71,8 @@ class Pid {
  private:
   // The integral step of an update and the clamps, with P + D in pd_q16_.
   int16_t integrate(int16_t e, uint8_t ticks);
+  // integrate()'s clamps when the integrator or the sum reaches a limit; returns the sum.
+  int32_t saturate(int32_t pd);
 
   int32_t kp_q16_;
   int32_t ki_q24_;
@@ -88,6 +90,8 @@ class Pid {
   uint16_t dt_nom_us_;
   uint8_t integ_frac_;  // the integrator's bits below Q16
   uint8_t d_shift_;
+  uint8_t d_alpha_q8_;  // 2^(8 - d_shift): the low-pass step as a product (0: d_shift 0, no filter)
+  bool has_d_;          // kd_q12_ != 0, tested in one byte
   bool has_prev_;
 };
 

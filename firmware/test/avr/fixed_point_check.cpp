@@ -1,6 +1,6 @@
 // fixed_point_check.cpp — the AVR-only inline assembly of core/control/fixed_point.h checked on
 // the chip (under simavr) against plain C: the multiplies against the compiler's own 64-bit
-// product, the saturating 16-bit sum and difference against 32-bit arithmetic; edge values, every
+// product, the saturating and wrapping 16-bit sums and differences against 32-bit arithmetic; edge values, every
 // 16-bit a against a set of b, and pseudo-random pairs. Prints "PASS <n>" or the first failure on
 // USART0, then sleeps. Built and run by tests/avr/test_asm_on_chip_avr.py.
 #include <stdint.h>
@@ -10,7 +10,9 @@
 #include "core/control/fixed_point.h"
 
 using synhand::add_sat16;
+using synhand::mul16x16su;
 using synhand::mul16x32;
+using synhand::mul16x8_hi16;
 using synhand::mulu16x16;
 using synhand::mulu16x32;
 using synhand::mulu16x8_lo16;
@@ -54,14 +56,25 @@ bool check16(int16_t a, int16_t b) {
   const int16_t d = sub_sat16(va, vb16), s = add_sat16(va, vb16);
   const uint32_t p = mulu16x16(static_cast<uint16_t>(va), static_cast<uint16_t>(vb16));
   const uint16_t p8 = mulu16x8_lo16(static_cast<uint16_t>(va), vb8);
+  const int32_t ps = mul16x16su(va, static_cast<uint16_t>(vb16));
+  const int16_t h8 = mul16x8_hi16(va, vb8);
+  int16_t w;
+  const bool wrapped = synhand::sub_overflows16(va, vb16, &w);
   const int16_t want_d = sat(static_cast<int32_t>(va) - vb16), want_s = sat(static_cast<int32_t>(va) + vb16);
   const uint32_t want_p = static_cast<uint32_t>(static_cast<uint16_t>(va)) * static_cast<uint16_t>(vb16);
   const uint16_t want_p8 = static_cast<uint16_t>(static_cast<uint32_t>(static_cast<uint16_t>(va)) * vb8);
-  n += 4;
-  if (d == want_d && s == want_s && p == want_p && p8 == want_p8) return true;
+  const int32_t want_ps = static_cast<int32_t>(va) * static_cast<int32_t>(static_cast<uint16_t>(vb16));
+  const int16_t want_h8 = static_cast<int16_t>((static_cast<int32_t>(va) * vb8) >> 8);
+  const int32_t dd = static_cast<int32_t>(va) - vb16;
+  const bool want_wrapped = dd > 32767 || dd < -32768;
+  n += 7;
+  if (d == want_d && s == want_s && p == want_p && p8 == want_p8 && ps == want_ps && h8 == want_h8 &&
+      wrapped == want_wrapped && w == static_cast<int16_t>(static_cast<uint16_t>(dd)))
+    return true;
   fprintf(chip_check::out(), "FAIL a=%d b=%d sub_sat16=%d want %d add_sat16=%d want %d mulu16x16=%lu want %lu "
-          "mulu16x8_lo16=%u want %u\n", a, b, d, want_d, s, want_s, static_cast<unsigned long>(p),
-          static_cast<unsigned long>(want_p), p8, want_p8);
+          "mulu16x8_lo16=%u want %u mul16x16su=%ld want %ld mul16x8_hi16=%d want %d sub_overflows16=%d want %d\n",
+          a, b, d, want_d, s, want_s, static_cast<unsigned long>(p), static_cast<unsigned long>(want_p), p8, want_p8,
+          static_cast<long>(ps), static_cast<long>(want_ps), h8, want_h8, wrapped, want_wrapped);
   return false;
 }
 
