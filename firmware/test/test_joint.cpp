@@ -3,6 +3,11 @@
 #include "doctest_include.h"
 
 #include <math.h>
+#include <stdint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
 #include <stdlib.h>
 
 #include "core/control/joint.h"
@@ -86,6 +91,48 @@ TEST_CASE("joint: encoder counts -> 1e-4 rad, homing with set_position") {
   in.encoder_count = 0;
   j.update(in);
   CHECK(j.position() == doctest::Approx(-5000).epsilon(0.002));
+}
+
+TEST_CASE("joint: the position is the encoder's, rounded and saturated, for any count of the 32-bit encoder") {
+  // Coarse (the thesis' 148.97/rad), fine (10000/rad: the full int16 range is ±32767 counts)
+  // and backwards-counting encoders; counts near every edge of the 16-bit fast path and far
+  // beyond it, both signs, checked against the exact quotient and for monotonicity.
+  for (float cpr : {148.97f, 10000.0f, 3000.0f, -148.97f}) {
+    JointConfig c = joint_config_defaults();
+    c.counts_per_rad = cpr;
+    Joint j;
+    j.configure(c);
+    JointInput in;
+    in.current_adc = 0;
+    in.dt_us = 1000;
+    in.current_cap_ma = kNoCurrentCap;
+    std::vector<int64_t> counts;
+    for (int64_t edge : {0LL, 219LL, 220LL, 32767LL, 32768LL, 65535LL, 65536LL, 1000000LL, 2147483647LL})
+      for (int64_t d = -3; d <= 3; ++d)
+        for (int64_t sign : {1LL, -1LL}) {
+          const int64_t v = sign * edge + d;
+          if (v >= INT32_MIN && v <= INT32_MAX) counts.push_back(v);
+        }
+    for (int64_t v = -40000; v <= 40000; v += 37) counts.push_back(v);
+    std::sort(counts.begin(), counts.end());
+    int prev = cpr > 0 ? -32768 : 32767;
+    for (int64_t v : counts) {
+      in.encoder_count = static_cast<int32_t>(v);
+      j.update(in);
+      const double exact = static_cast<double>(v) * 1e4 / cpr;
+      // saturated within the last whole count of the range: ±(32767 - 1e4/|cpr|) or beyond
+      const double lsb_per_count = 1e4 / std::fabs(cpr);
+      if (std::fabs(exact) <= 32767 - lsb_per_count) {
+        CHECK_MESSAGE(std::fabs(j.position() - exact) <= 1.0, "cpr ", cpr, " count ", v, ": ", j.position(), " vs ", exact);
+      } else {
+        CHECK_MESSAGE(std::fabs(static_cast<double>(j.position())) >= 32767 - lsb_per_count - 1, "cpr ", cpr, " count ", v, ": ",
+                      j.position());
+        CHECK_MESSAGE((j.position() > 0) == (exact > 0), "cpr ", cpr, " count ", v, ": ", j.position());
+      }
+      CHECK_MESSAGE((cpr > 0 ? j.position() >= prev : j.position() <= prev), "cpr ", cpr, " count ", v);
+      prev = j.position();
+    }
+  }
 }
 
 TEST_CASE("joint: off drives nothing") {

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.avr
 
 CHECKS = {
     # program: (the firmware sources it links, the least number of cases it must report)
-    "fixed_point_check.cpp": ((), 2 * 65536 + 7 * 2 * 65536),
+    "fixed_point_check.cpp": ((), 2 * 65536 + 8 * 2 * 65536),
     "frame_check.cpp": (("avr/crc32_avr.cpp", "core/link/cobs.cpp"), 5000),
 }
 

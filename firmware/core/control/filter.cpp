@@ -56,7 +56,7 @@ uint8_t iir_shift_for_length(uint16_t length) {
 }
 
 CurrentFilter::CurrentFilter()
-    : y_q6_(0), sum_(0), recip_q15_(2048), round_up_(8), round_dn_(7), len_(16), pos_(0), shift_(4), kind_(FILTER_IIR),
+    : y_q6_(0), sum_(0), recip_q15_(2048), round_up_(8), round_dn_(7), len_(16), pos_(0), shift_(4), alpha_q8_(16), kind_(FILTER_IIR),
       primed_(false) {
   configure(FILTER_IIR, 16);
 }
@@ -71,6 +71,7 @@ void CurrentFilter::configure(uint8_t kind, uint8_t length) {
   if (shift_ > 6) shift_ = 6;  // 64 samples, the longest
   round_up_ = shift_ ? static_cast<uint8_t>(1u << (shift_ - 1)) : 0;
   round_dn_ = shift_ ? static_cast<uint8_t>(round_up_ - 1) : 0;
+  alpha_q8_ = shift_ ? static_cast<uint8_t>(256u >> shift_) : 0;
   primed_ = false;
 }
 

@@ -135,6 +135,7 @@ class CurrentFilter {
   uint8_t len_;
   uint8_t pos_;
   uint8_t shift_;       // IIR, 0..6
+  uint8_t alpha_q8_;    // IIR: 2^(8 - shift), 0 for shift 0
   uint8_t kind_;
   bool primed_;
   uint16_t ring_[kMaxLength];  // last, so the fields above stay within short reach
@@ -148,9 +149,11 @@ SYNHAND_ALWAYS_INLINE uint16_t CurrentFilter::step(uint16_t adc) {
   uint16_t y = y_q6_;
   if (kind_ == FILTER_IIR) {
     const uint16_t x = mulu16x8_lo16(adc, 64);
-    // 65472 + 32 at most on either side: no wrap
-    if (x >= y) y = static_cast<uint16_t>(y + (static_cast<uint16_t>(x - y + round_up_) >> shift_));
-    else y = static_cast<uint16_t>(y - (static_cast<uint16_t>(y - x + round_dn_) >> shift_));
+    // 65472 + 32 at most on either side: no wrap. The shift as a product by 2^(8-s) (a shift
+    // by a configured count is a loop on the AVR); s = 0 follows the input.
+    if (!alpha_q8_) y = x;
+    else if (x >= y) y = static_cast<uint16_t>(y + mulu16x8_hi16(static_cast<uint16_t>(x - y + round_up_), alpha_q8_));
+    else y = static_cast<uint16_t>(y - mulu16x8_hi16(static_cast<uint16_t>(y - x + round_dn_), alpha_q8_));
   } else {
     sum_ = static_cast<uint16_t>(sum_ + adc - ring_[pos_]);
     ring_[pos_] = adc;

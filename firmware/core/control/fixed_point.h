@@ -123,6 +123,22 @@ SYNHAND_ALWAYS_INLINE int32_t mul16x16su(int16_t a, uint16_t b) {
 #endif
 }
 
+// floor(a · b / 256) for unsigned a and b, a < 2^16, b <= 255: a >> s exactly with b = 2^(8-s).
+SYNHAND_ALWAYS_INLINE uint16_t mulu16x8_hi16(uint16_t a, uint8_t b) {
+#if defined(__AVR__)
+  uint16_t r;
+  __asm__("mul  %A[a], %[b]\n\t" "mov  %A[r], r1\n\t" "clr  %B[r]\n\t"
+          "mul  %B[a], %[b]\n\t" "add  %A[r], r0\n\t" "adc  %B[r], r1\n\t"
+          "clr  __zero_reg__\n\t"
+          : [r] "=&r"(r)
+          : [a] "r"(a), [b] "r"(b)
+          : "r0");
+  return r;
+#else
+  return static_cast<uint16_t>((static_cast<uint32_t>(a) * b) >> 8);
+#endif
+}
+
 // a · b (mod 2^16) for an 8-bit b: two MULs on the AVR, where -Os makes a product by a
 // constant power of two (adc · 64) a shift loop.
 SYNHAND_ALWAYS_INLINE uint16_t mulu16x8_lo16(uint16_t a, uint8_t b) {

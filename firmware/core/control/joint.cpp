@@ -152,10 +152,14 @@ void Joint::set_position(int16_t pos, int32_t encoder_count) {
 }
 
 SYNHAND_ALWAYS_INLINE int16_t Joint::measure_position(int32_t count) const {
-  int32_t dc = count - zero_count_;  // a 32-bit encoder count never comes near its wrap
-  if (dc > count_lim_) dc = count_lim_;
-  else if (dc < -count_lim_) dc = -count_lim_;
-  const int32_t p = mul16x32(static_cast<int16_t>(dc), pos_per_count_q16_);
+  const int32_t dc32 = count - zero_count_;  // a 32-bit encoder count never comes near its wrap
+  // Saturated to ±count_lim_ in 16 bits when it fits them (its upper half the sign of its lower).
+  int16_t dc = static_cast<int16_t>(dc32);
+  const int16_t upper = static_cast<int16_t>(dc32 >> 16);
+  if (upper != (dc < 0 ? -1 : 0)) dc = upper < 0 ? static_cast<int16_t>(-count_lim_) : count_lim_;
+  else if (dc > count_lim_) dc = count_lim_;
+  else if (dc < static_cast<int16_t>(-count_lim_)) dc = static_cast<int16_t>(-count_lim_);
+  const int32_t p = mul16x32(dc, pos_per_count_q16_);
   return add_sat16(static_cast<int16_t>((p + 0x8000L) >> 16), zero_frac_);  // |p| < 2^31 - 2^15: no wrap
 }
 

@@ -15,6 +15,7 @@ using synhand::mul16x32;
 using synhand::mul16x8_hi16;
 using synhand::mulu16x16;
 using synhand::mulu16x32;
+using synhand::mulu16x8_hi16;
 using synhand::mulu16x8_lo16;
 using synhand::sub_sat16;
 
@@ -58,6 +59,7 @@ bool check16(int16_t a, int16_t b) {
   const uint16_t p8 = mulu16x8_lo16(static_cast<uint16_t>(va), vb8);
   const int32_t ps = mul16x16su(va, static_cast<uint16_t>(vb16));
   const int16_t h8 = mul16x8_hi16(va, vb8);
+  const uint16_t hu8 = mulu16x8_hi16(static_cast<uint16_t>(va), vb8);
   int16_t w;
   const bool wrapped = synhand::sub_overflows16(va, vb16, &w);
   const int16_t want_d = sat(static_cast<int32_t>(va) - vb16), want_s = sat(static_cast<int32_t>(va) + vb16);
@@ -65,16 +67,18 @@ bool check16(int16_t a, int16_t b) {
   const uint16_t want_p8 = static_cast<uint16_t>(static_cast<uint32_t>(static_cast<uint16_t>(va)) * vb8);
   const int32_t want_ps = static_cast<int32_t>(va) * static_cast<int32_t>(static_cast<uint16_t>(vb16));
   const int16_t want_h8 = static_cast<int16_t>((static_cast<int32_t>(va) * vb8) >> 8);
+  const uint16_t want_hu8 = static_cast<uint16_t>((static_cast<uint32_t>(static_cast<uint16_t>(va)) * vb8) >> 8);
   const int32_t dd = static_cast<int32_t>(va) - vb16;
   const bool want_wrapped = dd > 32767 || dd < -32768;
-  n += 7;
-  if (d == want_d && s == want_s && p == want_p && p8 == want_p8 && ps == want_ps && h8 == want_h8 &&
+  n += 8;
+  if (d == want_d && s == want_s && p == want_p && p8 == want_p8 && ps == want_ps && h8 == want_h8 && hu8 == want_hu8 &&
       wrapped == want_wrapped && w == static_cast<int16_t>(static_cast<uint16_t>(dd)))
     return true;
   fprintf(chip_check::out(), "FAIL a=%d b=%d sub_sat16=%d want %d add_sat16=%d want %d mulu16x16=%lu want %lu "
-          "mulu16x8_lo16=%u want %u mul16x16su=%ld want %ld mul16x8_hi16=%d want %d sub_overflows16=%d want %d\n",
+          "mulu16x8_lo16=%u want %u mul16x16su=%ld want %ld mul16x8_hi16=%d want %d mulu16x8_hi16=%u want %u "
+          "sub_overflows16=%d want %d\n",
           a, b, d, want_d, s, want_s, static_cast<unsigned long>(p), static_cast<unsigned long>(want_p), p8, want_p8,
-          static_cast<long>(ps), static_cast<long>(want_ps), h8, want_h8, wrapped, want_wrapped);
+          static_cast<long>(ps), static_cast<long>(want_ps), h8, want_h8, hu8, want_hu8, wrapped, want_wrapped);
   return false;
 }
 
