@@ -1,6 +1,7 @@
 // pid_reference.h — the position/current PID as it was before its tick path was rewritten for
-// the AVR (16-bit D filter by multiply, fast clamps): the reference test_pid.cpp holds the
-// firmware's Pid to, bit for bit, over random gains, histories and late ticks.
+// the AVR (16-bit gains and products, the D filter by multiply, fast clamps), with the same
+// gain values: the reference test_pid.cpp holds the firmware's Pid to, bit for bit, over random
+// gains, histories and late ticks.
 #pragma once
 #include <stdint.h>
 
@@ -90,9 +91,10 @@ inline RefPid::RefPid()
 inline void RefPid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   dt_nom_us_ = dt_nominal_us ? dt_nominal_us : 1000;
   const float dt_s = static_cast<float>(dt_nom_us_) * 1e-6f;
-  kp_q16_ = round_sat32(g.kp * 65536.0f, 0, 32767L * 65536L);
-  ki_q24_ = round_sat32(g.ki * dt_s * 16777216.0f, 0, kIncLimitQ24);
-  kd_q12_ = round_sat32(g.kd / dt_s * 4096.0f, 0, kTermLimitQ16);
+  // the firmware's 16-bit gains (Gain16): the reference multiplies their values 16x32
+  kp_q16_ = Gain16::from(round_sat32(g.kp * 65536.0f, 0, 32767L * 65536L)).value();
+  ki_q24_ = Gain16::from(round_sat32(g.ki * dt_s * 16777216.0f, 0, kIncLimitQ24)).value();
+  kd_q12_ = Gain16::from(round_sat32(g.kd / dt_s * 4096.0f, 0, kTermLimitQ16)).value();
   e_lim_p_ = bound_for(kp_q16_, kTermLimitQ16, 32767);
   e_lim_i_ = bound_for(ki_q24_, kIncLimitQ24, 32767);
   d_lim_q4_ = bound_for(kd_q12_, kTermLimitQ16, 2047 * 16);

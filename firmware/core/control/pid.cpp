@@ -28,19 +28,38 @@ inline int16_t error16(int16_t sp, int16_t meas) { return sub_sat16(sp, meas); }
 }  // namespace
 
 Pid::Pid()
-    : kp_q16_(0), ki_q24_(0), kd_q12_(0), integ_q16_(0), pd_q16_(0), prev_meas_(0), d_q4_(0), d_lim_q4_(1),
+    : kp_(Gain16{0, 0}), ki_(Gain16{0, 0}), kd_(Gain16{0, 0}), integ_q16_(0), pd_q16_(0), prev_meas_(0), d_q4_(0), d_lim_q4_(1),
       e_lim_p_(32767), e_lim_i_(32767), out_min_(0), out_max_(0), out_(0), dt_nom_us_(1000), integ_frac_(0),
       d_shift_(0), d_alpha_q8_(0), has_d_(false), has_prev_(false) {}
+
+Gain16 Gain16::from(int32_t v) {
+  Gain16 g;
+  if (v <= 0) {
+    g.m = 0;
+    g.k = 0;
+  } else if (v <= 0xFFFFL) {
+    g.m = static_cast<uint16_t>(v);
+    g.k = 0;
+  } else if (v <= 0xFFFF7FL) {  // (v + 128) >> 8 still fits 16 bits
+    g.m = static_cast<uint16_t>((v + 128) >> 8);
+    g.k = 1;
+  } else {
+    const int32_t m = (v >> 16) + ((v >> 15) & 1);  // rounded, without v + 2^15 overflowing
+    g.m = static_cast<uint16_t>(m > 32767 ? 32767 : m);  // value() < 2^31
+    g.k = 2;
+  }
+  return g;
+}
 
 void Pid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   dt_nom_us_ = dt_nominal_us ? dt_nominal_us : 1000;
   const float dt_s = static_cast<float>(dt_nom_us_) * 1e-6f;
-  kp_q16_ = round_sat32(g.kp * 65536.0f, 0, 32767L * 65536L);
-  ki_q24_ = round_sat32(g.ki * dt_s * 16777216.0f, 0, kIncLimitQ24);
-  kd_q12_ = round_sat32(g.kd / dt_s * 4096.0f, 0, kTermLimitQ16);
-  e_lim_p_ = bound_for(kp_q16_, kTermLimitQ16, 32767);
-  e_lim_i_ = bound_for(ki_q24_, kIncLimitQ24, 32767);
-  d_lim_q4_ = bound_for(kd_q12_, kTermLimitQ16, 2047 * 16);
+  kp_ = Gain16::from(round_sat32(g.kp * 65536.0f, 0, 32767L * 65536L));
+  ki_ = Gain16::from(round_sat32(g.ki * dt_s * 16777216.0f, 0, kIncLimitQ24));
+  kd_ = Gain16::from(round_sat32(g.kd / dt_s * 4096.0f, 0, kTermLimitQ16));
+  e_lim_p_ = bound_for(kp_.value(), kTermLimitQ16, 32767);
+  e_lim_i_ = bound_for(ki_.value(), kIncLimitQ24, 32767);
+  d_lim_q4_ = bound_for(kd_.value(), kTermLimitQ16, 2047 * 16);
   int16_t lo = g.out_min < -kOutputLimit ? static_cast<int16_t>(-kOutputLimit) : g.out_min;
   int16_t hi = g.out_max > kOutputLimit ? kOutputLimit : g.out_max;
   if (hi < lo) hi = lo;
@@ -48,7 +67,7 @@ void Pid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   out_max_ = hi;
   d_shift_ = g.d_shift > 8 ? 8 : g.d_shift;
   d_alpha_q8_ = d_shift_ ? static_cast<uint8_t>(256u >> d_shift_) : 0;
-  has_d_ = kd_q12_ != 0;
+  has_d_ = !kd_.zero();
   integ_q16_ = clamp32(integ_q16_, static_cast<int32_t>(out_min_ < 0 ? out_min_ : 0) * 65536L,
                        static_cast<int32_t>(out_max_ > 0 ? out_max_ : 0) * 65536L);
 }
@@ -66,7 +85,7 @@ void Pid::preload(int16_t output, int16_t setpoint, int16_t measurement) {
   prev_meas_ = measurement;
   has_prev_ = true;
   d_q4_ = 0;
-  pd_q16_ = mul16x32(clamp16(error16(setpoint, measurement), e_lim_p_), kp_q16_);
+  pd_q16_ = mul_gain(clamp16(error16(setpoint, measurement), e_lim_p_), kp_);
   track(output);
 }
 
@@ -116,7 +135,7 @@ SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
   const int32_t pd = pd_q16_;
   // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
   // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
-  int32_t inc = mul16x32(clamp16(e, e_lim_i_), ki_q24_);
+  int32_t inc = mul_gain(clamp16(e, e_lim_i_), ki_);
   if (ticks != 1) inc = mul_small(inc, ticks);  // ticks <= 4 keeps |inc| <= 2^30
   const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
   integ_frac_ = static_cast<uint8_t>(frac);
@@ -145,7 +164,7 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
   const int16_t e = error16(setpoint, measurement);
 
   // P
-  int32_t pd = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
+  int32_t pd = mul_gain(clamp16(e, e_lim_p_), kp_);
 
   // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
   if (has_d_) {
@@ -163,7 +182,7 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
     } else {
       d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int32_t>(x) - d_q4_) >> d_shift_));
     }
-    pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
+    pd -= mul_gain(clamp16(d_q4_, d_lim_q4_), kd_);
   }
   prev_meas_ = measurement;
   has_prev_ = true;
@@ -180,7 +199,7 @@ int16_t Pid::restart_periods(int16_t output, int16_t setpoint, int16_t measureme
   prev_meas_ = measurement;
   has_prev_ = true;
   d_q4_ = 0;
-  pd_q16_ = mul16x32(clamp16(e, e_lim_p_), kp_q16_);
+  pd_q16_ = mul_gain(clamp16(e, e_lim_p_), kp_);
   track(output);
   return integrate(e, ticks);
 }

@@ -4,9 +4,11 @@
 //   P and D terms  int32, Q16 of the output LSB
 //   integrator     int32 Q16 plus an 8-bit fraction: Q24 resolution, so a small Ki still
 //                  integrates at 1 kHz, with only byte-aligned shifts on the AVR
-//   kp_q16_        output LSB·2^-16 per input LSB              Kp <= 32767
-//   ki_q24_        output LSB·2^-24 per input LSB per tick     Ki·dt <= 16
-//   kd_q12_        output LSB·2^-12 per input LSB change/tick  Kd/dt <= 131072
+//   kp_            output LSB·2^-16 per input LSB              Kp <= 32767
+//   ki_            output LSB·2^-24 per input LSB per tick     Ki·dt <= 16
+//   kd_            output LSB·2^-12 per input LSB change/tick  Kd/dt <= 131072
+// Each gain is a 16-bit mantissa times 1, 2^8 or 2^16 (Gain16): the tick multiplies 16x16 and
+// moves bytes. Up to 65535 in its format a gain is exact; above, within 1/512 of its value.
 // With dt = 1 ms: Ki resolution 6e-5 output LSB per (input LSB·s), Kd resolution 2.4e-7.
 // Output limits lie within ±kOutputLimit.
 //
@@ -26,6 +28,24 @@
 #include "core/control/fixed_point.h"
 
 namespace synhand {
+
+// A non-negative gain as m · 256^k: a 16x16 product and a byte move on the AVR, where a 16x32
+// product takes seven MULs and twice the registers.
+struct Gain16 {
+  uint16_t m;
+  uint8_t k;  // 0, 1 or 2
+  // The nearest such value to v >= 0 (v <= 2^31 - 1), the smallest k that holds it.
+  static Gain16 from(int32_t v);
+  int32_t value() const { return static_cast<int32_t>(static_cast<uint32_t>(m) << (8 * k)); }
+  bool zero() const { return m == 0; }
+};
+
+// x · g: |x · g| must stay below 2^31 (the callers clamp x for that).
+SYNHAND_ALWAYS_INLINE int32_t mul_gain(int16_t x, Gain16 g) {
+  const int32_t p = mul16x16su(x, g.m);
+  if (!g.k) return p;
+  return g.k == 1 ? p * 256 : p * 65536;  // byte moves; products, as a negative p may not be shifted
+}
 
 struct PidGains {
   float kp;          // output LSB per input LSB
@@ -74,9 +94,9 @@ class Pid {
   // integrate()'s clamps when the integrator or the sum reaches a limit; returns the sum.
   int32_t saturate(int32_t pd);
 
-  int32_t kp_q16_;
-  int32_t ki_q24_;
-  int32_t kd_q12_;
+  Gain16 kp_;
+  Gain16 ki_;
+  Gain16 kd_;
   int32_t integ_q16_;
   int32_t pd_q16_;      // P + D of the last update, for track()
   int16_t prev_meas_;
@@ -91,7 +111,7 @@ class Pid {
   uint8_t integ_frac_;  // the integrator's bits below Q16
   uint8_t d_shift_;
   uint8_t d_alpha_q8_;  // 2^(8 - d_shift): the low-pass step as a product (0: d_shift 0, no filter)
-  bool has_d_;          // kd_q12_ != 0, tested in one byte
+  bool has_d_;          // kd_ != 0, tested in one byte
   bool has_prev_;
 };
 
