@@ -44,7 +44,7 @@ Joint::Joint()
       target_tau_(0), shaped_tau_(0), tau_current_ma_(0), i_target_ma_(0), i_abs_ma_(0), pwm_(0), cap_ma_(kNoCurrentCap), dir_(0), mode_(JOINT_OFF),
       flags_(0), primed_(false), hold_pending_(false), transfer_(false), zero_count_(0), pos_per_count_q16_(65536),
       count_lim_(32767), zero_frac_(0), pos_min_(-16000), pos_max_(16000), fold_q16_(0), soft_q8_(0), deadband_(0),
-      limit_ma_(1600), regulate_ma_(1400), pwm_limit_(kPwmPermille), dt_nom_us_(1000), reversed_(false),
+      limit_ma_(1600), regulate_ma_(1400), regulate_capped_ma_(1400), pwm_limit_(kPwmPermille), dt_nom_us_(1000), reversed_(false),
       counts_per_lsb_(1.0f) {
   configure(joint_config_defaults());
 }
@@ -93,6 +93,7 @@ void Joint::configure(const JointConfig& c) {
   limit_ma_ = static_cast<int16_t>(round_sat32(c.current_limit_a * 1000.0f, 0, 10000));
   const float reg = c.current_regulate_a > 0.0f ? c.current_regulate_a : c.current_limit_a * 0.875f;
   regulate_ma_ = static_cast<int16_t>(round_sat32(reg * 1000.0f, 0, limit_ma_));
+  set_current_cap(cap_ma_);
   // ‰/(A·s) -> ‰·2^-16 per mA per tick
   fold_q16_ = static_cast<int16_t>(round_sat32(
       c.foldback_gain * 1e-3f * static_cast<float>(dt_nom_us_) * 1e-6f * 65536.0f, 0, 32767));
@@ -217,9 +218,8 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update(const
   i_abs_ma_ = current_ma_from_adc_q6(filter_.step(in.current_adc));
   if (i_abs_ma_ > limit_ma_) flags |= JOINT_FLAG_OVERCURRENT;
 
-  int16_t regulate = regulate_ma_;
+  int16_t regulate = regulate_capped_ma_;
   if (in.current_cap_ma < static_cast<uint16_t>(regulate)) regulate = static_cast<int16_t>(in.current_cap_ma);
-  if (cap_ma_ < static_cast<uint16_t>(regulate)) regulate = static_cast<int16_t>(cap_ma_);
 
   if (mode_ == JOINT_OFF) {
     flags_ = flags;

@@ -80,7 +80,10 @@ class Joint {
   int16_t set_position_target(int16_t target);  // 1e-4 rad
   void set_torque_target(int16_t tau);          // 1e-4 N·m at the motor shaft
   // Extra current ceiling on top of the config and the thermal cap (the link-loss safe hold).
-  void set_current_cap(uint16_t ma) { cap_ma_ = ma; }
+  void set_current_cap(uint16_t ma) {
+    cap_ma_ = ma;
+    regulate_capped_ma_ = cap_ma_ < static_cast<uint16_t>(regulate_ma_) ? static_cast<int16_t>(cap_ma_) : regulate_ma_;
+  }
   // Declares that the joint is at `pos` when the encoder reads `encoder_count` (homing,
   // journal restore).
   void set_position(int16_t pos, int32_t encoder_count);
@@ -140,6 +143,7 @@ class Joint {
   int16_t deadband_;           // 1e-4 rad
   int16_t limit_ma_;
   int16_t regulate_ma_;
+  int16_t regulate_capped_ma_;  // regulate_ma_ under cap_ma_: the tick takes only the thermal cap's minimum
   int16_t pwm_limit_;
   uint16_t dt_nom_us_;
   bool reversed_;
