@@ -116,22 +116,24 @@ TEST_CASE("joint: the position is the encoder's, rounded and saturated, for any 
     for (int64_t v = -40000; v <= 40000; v += 37) counts.push_back(v);
     std::sort(counts.begin(), counts.end());
     int prev = cpr > 0 ? -32768 : 32767;
+    long bad = 0;  // counted, one CHECK an encoder: --success prints every assertion
     for (int64_t v : counts) {
       in.encoder_count = static_cast<int32_t>(v);
       j.update(in);
       const double exact = static_cast<double>(v) * 1e4 / cpr;
       // saturated within the last whole count of the range: ±(32767 - 1e4/|cpr|) or beyond
       const double lsb_per_count = 1e4 / std::fabs(cpr);
+      bool ok;
       if (std::fabs(exact) <= 32767 - lsb_per_count) {
-        CHECK_MESSAGE(std::fabs(j.position() - exact) <= 1.0, "cpr ", cpr, " count ", v, ": ", j.position(), " vs ", exact);
+        ok = std::fabs(j.position() - exact) <= 1.0;
       } else {
-        CHECK_MESSAGE(std::fabs(static_cast<double>(j.position())) >= 32767 - lsb_per_count - 1, "cpr ", cpr, " count ", v, ": ",
-                      j.position());
-        CHECK_MESSAGE((j.position() > 0) == (exact > 0), "cpr ", cpr, " count ", v, ": ", j.position());
+        ok = std::fabs(static_cast<double>(j.position())) >= 32767 - lsb_per_count - 1 && (j.position() > 0) == (exact > 0);
       }
-      CHECK_MESSAGE((cpr > 0 ? j.position() >= prev : j.position() <= prev), "cpr ", cpr, " count ", v);
+      ok = ok && (cpr > 0 ? j.position() >= prev : j.position() <= prev);
+      if (!ok && bad++ < 5) MESSAGE("cpr ", cpr, " count ", v, ": ", j.position(), " vs ", exact, ", before ", prev);
       prev = j.position();
     }
+    CHECK_MESSAGE(bad == 0, "cpr ", cpr);
   }
 }
 

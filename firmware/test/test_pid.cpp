@@ -302,7 +302,10 @@ TEST_CASE("pid: the tick path computes what the reference PID does, bit for bit,
 }
 
 TEST_CASE("pid: a gain is a 16-bit mantissa and a byte exponent, within 1/512 of its value") {
+  // Counted, one CHECK at the end: 200 000 cases (--success, as PlatformIO runs the tests,
+  // prints every assertion).
   uint32_t r = 99u;
+  long bad = 0;
   for (int i = 0; i < 200000; ++i) {
     r = r * 1103515245u + 12345u;
     // every magnitude from 1 to 2^31 - 1, and the edges of each format
@@ -312,17 +315,18 @@ TEST_CASE("pid: a gain is a 16-bit mantissa and a byte exponent, within 1/512 of
     const int32_t edges[] = {0, 1, 65535, 65536, 0xFFFF7F, 0xFFFF80, 0x7FFFFFFF};
     if (i < 7) v = edges[i];
     const Gain16 g = Gain16::from(v);
-    CHECK(g.k <= 2);
+    bool ok = g.k <= 2;
     if (v <= 65535) {
-      CHECK(g.value() == v);
-      CHECK(g.k == 0);
+      ok = ok && g.value() == v && g.k == 0;
     } else {
-      CHECK(g.m >= 256);  // the smallest exponent that holds it
-      CHECK(std::fabs(static_cast<double>(g.value()) - v) <= v / 512.0);
+      ok = ok && g.m >= 256;  // the smallest exponent that holds it
+      ok = ok && std::fabs(static_cast<double>(g.value()) - v) <= v / 512.0;
     }
     // the tick's product equals the plain one for inputs the callers allow (|x·g| < 2^31)
     const int16_t x = static_cast<int16_t>(r >> 16);
     const int64_t want = static_cast<int64_t>(x) * g.value();
-    if (want > -2147483647LL && want < 2147483647LL) CHECK(mul_gain(x, g) == want);
+    if (want > -2147483647LL && want < 2147483647LL) ok = ok && mul_gain(x, g) == want;
+    if (!ok && bad++ < 5) MESSAGE("v ", v, ": m ", g.m, " k ", int(g.k), " value ", g.value(), ", x ", x);
   }
+  CHECK(bad == 0);
 }
