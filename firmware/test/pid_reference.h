@@ -191,7 +191,9 @@ inline int16_t RefPid::update_periods(int16_t setpoint, int16_t measurement, uin
     // 2047 LSB per tick is beyond any joint speed (204 rad/s) and keeps dm·16 in 16 bits.
     int16_t dm = static_cast<int16_t>(dm32 > 2047 ? 2047 : (dm32 < -2047 ? -2047 : dm32));
     if (ticks > 1) dm = div_small(dm, ticks);
-    d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int16_t>(dm * 16) - d_q4_) >> d_shift_));
+    // (in 32 bits: with the AVR's 16-bit int the original wrapped here when the difference
+    // needed 17 bits; natively it was this)
+    d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int32_t>(static_cast<int16_t>(dm * 16)) - d_q4_) >> d_shift_));
     pd -= mul16x32(clamp16(d_q4_, d_lim_q4_), kd_q12_);
   }
   prev_meas_ = measurement;

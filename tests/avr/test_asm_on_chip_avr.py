@@ -5,7 +5,9 @@ each by a small program of firmware/test/avr/ that prints PASS <n> or its first 
   and 32-bit arithmetic: edge values, every 16-bit a, random pairs;
 - frame_check.cpp: the check's 7-bit groups (firmware/core/link/frame.h), the CRC-32 and the
   one-pass COBS + CRC encoder (firmware/avr/crc32_avr.cpp) against the groups' definition, a
-  bitwise CRC, the published check value, and cobs_encode followed by crc32_update."""
+  bitwise CRC, the published check value, and cobs_encode followed by crc32_update;
+- pid_check.cpp: the PID (firmware/core/control/pid.cpp), whose tick path uses that assembly,
+  against its plain-C reference (firmware/test/pid_reference.h), bit for bit over random steps."""
 from __future__ import annotations
 
 import re
@@ -23,6 +25,7 @@ CHECKS = {
     # program: (the firmware sources it links, the least number of cases it must report)
     "fixed_point_check.cpp": ((), 2 * 65536 + 8 * 2 * 65536),
     "frame_check.cpp": (("avr/crc32_avr.cpp", "core/link/cobs.cpp"), 5000),
+    "pid_check.cpp": (("core/control/pid.cpp",), 60 * 400),
 }
 
 

@@ -172,7 +172,7 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
     int16_t dm = has_prev_ ? clamp16(sub_sat16(measurement, prev_meas_), 2047) : 0;
     if (ticks > 1) dm = div_small(dm, ticks);
     // d += (dm·16 - d) >> d_shift, the shift as a product by 2^(8 - d_shift); a difference
-    // beyond 16 bits (dm reversing by more than 2047 at once) in 32.
+    // beyond 16 bits (the speed off its filtered value by more than 2047 LSB a tick) in 32.
     const int16_t x = static_cast<int16_t>(mulu16x8_lo16(static_cast<uint16_t>(dm), 16));
     int16_t diff;
     if (!d_alpha_q8_) {
