@@ -29,8 +29,8 @@ inline int16_t error16(int16_t sp, int16_t meas) { return sub_sat16(sp, meas); }
 
 Pid::Pid()
     : kp_(Gain16{0, 0}), ki_(Gain16{0, 0}), kd_(Gain16{0, 0}), integ_q16_(0), pd_q16_(0), prev_meas_(0), d_q4_(0), d_lim_q4_(1),
-      e_lim_p_(32767), e_lim_i_(32767), out_min_(0), out_max_(0), out_(0), dt_nom_us_(1000), integ_frac_(0),
-      d_shift_(0), d_alpha_q8_(0), has_d_(false), has_prev_(false) {}
+      e_lim_p_(32767), e_lim_i_(32767), e_lim_pi_(32767), out_min_(0), out_max_(0), out_(0), dt_nom_us_(1000), integ_frac_(0),
+      d_shift_(0), d_alpha_q8_(0), has_d_(false), d_clamp_(false), has_prev_(false) {}
 
 Gain16 Gain16::from(int32_t v) {
   Gain16 g;
@@ -60,6 +60,8 @@ void Pid::configure(const PidGains& g, uint16_t dt_nominal_us) {
   e_lim_p_ = bound_for(kp_.value(), kTermLimitQ16, 32767);
   e_lim_i_ = bound_for(ki_.value(), kIncLimitQ24, 32767);
   d_lim_q4_ = bound_for(kd_.value(), kTermLimitQ16, 2047 * 16);
+  e_lim_pi_ = e_lim_p_ < e_lim_i_ ? e_lim_p_ : e_lim_i_;
+  d_clamp_ = d_lim_q4_ < 2047 * 16;  // |d_q4_| <= 2047·16 always
   int16_t lo = g.out_min < -kOutputLimit ? static_cast<int16_t>(-kOutputLimit) : g.out_min;
   int16_t hi = g.out_max > kOutputLimit ? kOutputLimit : g.out_max;
   if (hi < lo) hi = lo;
@@ -135,7 +137,7 @@ SYNHAND_ALWAYS_INLINE int16_t Pid::integrate(int16_t e, uint8_t ticks) {
   const int32_t pd = pd_q16_;
   // I: Q24 increment split into whole Q16 steps and a carried 8-bit fraction. The low byte of
   // a two's complement value is the non-negative remainder of the floor, so nothing is lost.
-  int32_t inc = mul_gain(clamp16(e, e_lim_i_), ki_);
+  int32_t inc = mul_gain(e, ki_);  // e within ±e_lim_i_: the caller's clamp
   if (ticks != 1) inc = mul_small(inc, ticks);  // ticks <= 4 keeps |inc| <= 2^30
   const uint16_t frac = static_cast<uint16_t>(integ_frac_ + static_cast<uint8_t>(inc));
   integ_frac_ = static_cast<uint8_t>(frac);
@@ -162,9 +164,17 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
   // ticks: whole periods since the last update, 1 on every normal tick (the fast path).
 
   const int16_t e = error16(setpoint, measurement);
+  // The overflow bounds of P and I bite only for an error beyond the smaller of them: one
+  // comparison for the usual error, both clamps beyond it.
+  int16_t ep = e, ei = e;
+  const uint16_t mag = e < 0 ? static_cast<uint16_t>(0u - static_cast<uint16_t>(e)) : static_cast<uint16_t>(e);  // 32768 too
+  if (mag > static_cast<uint16_t>(e_lim_pi_)) {
+    ep = clamp16(e, e_lim_p_);
+    ei = clamp16(e, e_lim_i_);
+  }
 
   // P
-  int32_t pd = mul_gain(clamp16(e, e_lim_p_), kp_);
+  int32_t pd = mul_gain(ep, kp_);
 
   // D on the measurement, so a setpoint step gives no kick. Skipped when Kd = 0 (current loop).
   if (has_d_) {
@@ -182,12 +192,12 @@ int16_t Pid::update_periods(int16_t setpoint, int16_t measurement, uint8_t ticks
     } else {
       d_q4_ = static_cast<int16_t>(d_q4_ + ((static_cast<int32_t>(x) - d_q4_) >> d_shift_));
     }
-    pd -= mul_gain(clamp16(d_q4_, d_lim_q4_), kd_);
+    pd -= mul_gain(d_clamp_ ? clamp16(d_q4_, d_lim_q4_) : d_q4_, kd_);
   }
   prev_meas_ = measurement;
   has_prev_ = true;
   pd_q16_ = pd;  // P and D each within ±2^29
-  return integrate(e, ticks);
+  return integrate(ei, ticks);
 }
 
 int16_t Pid::restart_periods(int16_t output, int16_t setpoint, int16_t measurement, uint8_t ticks) {
@@ -201,7 +211,7 @@ int16_t Pid::restart_periods(int16_t output, int16_t setpoint, int16_t measureme
   d_q4_ = 0;
   pd_q16_ = mul_gain(clamp16(e, e_lim_p_), kp_);
   track(output);
-  return integrate(e, ticks);
+  return integrate(clamp16(e, e_lim_i_), ticks);
 }
 
 }  // namespace synhand

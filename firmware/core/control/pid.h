@@ -89,7 +89,7 @@ class Pid {
   int16_t out_max() const { return out_max_; }
 
  private:
-  // The integral step of an update and the clamps, with P + D in pd_q16_.
+  // The integral step of an update and the clamps, with P + D in pd_q16_; e within ±e_lim_i_.
   int16_t integrate(int16_t e, uint8_t ticks);
   // integrate()'s clamps when the integrator or the sum reaches a limit; returns the sum.
   int32_t saturate(int32_t pd);
@@ -104,6 +104,7 @@ class Pid {
   int16_t d_lim_q4_;    // |d_q4| bound keeping Kd·d within 2^29
   int16_t e_lim_p_;     // |error| bounds keeping Kp·e within 2^29 and Ki·e within 2^28
   int16_t e_lim_i_;
+  int16_t e_lim_pi_;    // the smaller of the two
   int16_t out_min_;
   int16_t out_max_;
   int16_t out_;
@@ -112,6 +113,7 @@ class Pid {
   uint8_t d_shift_;
   uint8_t d_alpha_q8_;  // 2^(8 - d_shift): the low-pass step as a product (0: d_shift 0, no filter)
   bool has_d_;          // kd_ != 0, tested in one byte
+  bool d_clamp_;        // d_lim_q4_ below what d_q4_ can reach
   bool has_prev_;
 };
 
