@@ -6,7 +6,7 @@
 #include <initializer_list>
 
 #include "core/control/pid.h"
-#include "pid_reference.h"
+#include "pid_random_steps.h"
 
 using namespace synhand;
 
@@ -219,85 +219,16 @@ TEST_CASE("pid: restart_periods is preload then update_periods, state and output
 }
 
 TEST_CASE("pid: the tick path computes what the reference PID does, bit for bit, for any gains, history and tick") {
-  // Random gains (with and without D, every derivative filter, small to saturating), limits
-  // (magnitude loops, asymmetric, degenerate), inputs across the whole int16 range and near
-  // the limits, late ticks, and the calls that change state between updates (preload, track,
-  // reset, restart, a new configure mid-run): the output and the integrator after every call.
-  uint32_t r = 0xC0FFEEu;
-  auto next = [&r](int32_t lo, int32_t hi) {
-    r = r * 1103515245u + 12345u;
-    const uint32_t hiword = r >> 16;
-    r = r * 1103515245u + 12345u;
-    return lo + static_cast<int32_t>(((hiword << 15) ^ (r >> 17)) % static_cast<uint32_t>(hi - lo + 1));
-  };
-  auto random_gains = [&next](int k) {
-    const int16_t limits[][2] = {{-1000, 1000}, {0, 1000}, {-300, 700}, {0, 0}, {-4095, 4095}, {5, 5}};
-    const int16_t* lim = limits[k % 6];
-    PidGains g = gains(next(0, 1) ? next(0, 4000) * 1e-3f : next(0, 40000) * 1e-3f, next(0, 3) ? next(0, 20000) * 1.0f : next(0, 2000000) * 1.0f,
-                       (k % 3) ? next(0, 100) * 1e-3f : 0.0f, lim[0], lim[1]);
-    g.d_shift = static_cast<uint8_t>(next(0, 8));
-    return g;
-  };
-  long steps = 0, mismatches = 0;
-  for (int k = 0; k < 600; ++k) {
-    Pid a;
-    ref::RefPid b;
-    PidGains g = random_gains(k);
-    a.configure(g, 1000);
-    b.configure(g, 1000);
-    int16_t meas = static_cast<int16_t>(next(-3000, 3000));
-    for (int i = 0; i < 400; ++i) {
-      const int what = next(0, 99);
-      int16_t ya, yb;
-      if (what < 2) {
-        const int16_t out = static_cast<int16_t>(next(-1200, 1200));
-        const int16_t sp = static_cast<int16_t>(next(-32768, 32767));
-        a.preload(out, sp, meas);
-        b.preload(out, sp, meas);
-        ya = a.output();
-        yb = b.output();
-      } else if (what < 4) {
-        const int16_t out = static_cast<int16_t>(next(-1200, 1200));
-        a.track(out);
-        b.track(out);
-        ya = a.output();
-        yb = b.output();
-      } else if (what < 5) {
-        a.reset();
-        b.reset();
-        ya = a.output();
-        yb = b.output();
-      } else if (what < 6) {
-        g = random_gains(next(0, 1000));
-        a.configure(g, 1000);
-        b.configure(g, 1000);
-        ya = a.output();
-        yb = b.output();
-      } else {
-        // a joint that moves (and now and then jumps, or races 2100 LSB a tick one way and then
-        // the other: the derivative filter's difference then needs 17 bits), towards a target
-        // that now and then steps
-        const int32_t race = (i / 40) % 4 == 1 ? 2100 : ((i / 40) % 4 == 3 ? -2100 : 0);
-        meas = static_cast<int16_t>(race ? sat16(static_cast<int32_t>(meas) + race)
-                                         : (what < 10 ? next(-32768, 32767) : sat16(static_cast<int32_t>(meas) + next(-80, 80))));
-        const int16_t sp = static_cast<int16_t>(what < 30 ? next(-32768, 32767) : sat16(static_cast<int32_t>(meas) + next(-2000, 2000)));
-        const uint8_t ticks = static_cast<uint8_t>(what < 90 ? 1 : next(0, 4));
-        if (what < 20) {
-          const int16_t out = static_cast<int16_t>(next(-1200, 1200));
-          ya = a.restart_periods(out, sp, meas, ticks);
-          yb = b.restart_periods(out, sp, meas, ticks);
-        } else {
-          ya = a.update_periods(sp, meas, ticks);
-          yb = b.update_periods(sp, meas, ticks);
-        }
-      }
-      ++steps;
-      if (ya != yb || a.integrator_q16() != b.integrator_q16()) {
-        if (mismatches++ < 5) MESSAGE("case ", k, " step ", i, ": ", ya, " vs ", yb, ", integrator ", a.integrator_q16(), " vs ", b.integrator_q16());
-      }
-    }
-  }
+  // pid_random_steps.h: 600 random histories of 400 calls (avr/pid_check.cpp runs them on the chip)
+  long mismatches = 0;
+  const uint32_t steps = test::compare_pid_random_steps(0xC0FFEEu, 600, 400, [&mismatches](const test::PidStepMismatch& m) {
+    if (mismatches++ < 5)
+      MESSAGE("case ", m.case_index, " step ", m.step, ": ", m.output, " vs ", m.want_output, ", integrator ", m.integrator, " vs ",
+              m.want_integrator);
+    return true;
+  });
   MESSAGE(steps, " steps compared");
+  CHECK(steps == 600u * 400u);
   CHECK(mismatches == 0);
 }
 

@@ -33,14 +33,19 @@ inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
 // a - b and a + b saturated to int16. On the AVR a subtraction and a branch on its overflow
 // flag (4 cycles when nothing saturates): GCC's __builtin_sub_overflow compares signs instead
 // (~15), and sat16(int32_t(a) - b) widens both operands and compares 32 bits (~25).
+#if defined(__AVR__)
+// After a 16-bit add or sub into operand r: if it overflowed (V), r becomes the limit on the side
+// of the true result, which has the sign the computed one has not (-32768 or 32767).
+#define SYNHAND_SAT16_ON_OVERFLOW(r)                                                       \
+  "brvc 1f\n\t"                                                                            \
+  "bst  %B[" r "], 7\n\t" "clr  %A[" r "]\n\t" "clr  %B[" r "]\n\t" "brts 2f\n\t"          \
+  "sec\n\t" "ror  %B[" r "]\n\t" "rjmp 1f\n\t"                            /* -32768 */ \
+  "2:\n\t" "com  %A[" r "]\n\t" "com  %B[" r "]\n\t" "lsr  %B[" r "]\n\t" /* 32767 */  \
+  "1:\n\t"
+#endif
 SYNHAND_ALWAYS_INLINE int16_t sub_sat16(int16_t a, int16_t b) {
 #if defined(__AVR__)
-  __asm__("sub  %A[r], %A[b]\n\t" "sbc  %B[r], %B[b]\n\t" "brvc 1f\n\t"
-          // overflowed: the true result has the sign the computed one has not
-          "bst  %B[r], 7\n\t" "clr  %A[r]\n\t" "clr  %B[r]\n\t" "brts 2f\n\t"
-          "sec\n\t" "ror  %B[r]\n\t" "rjmp 1f\n\t"           // -32768
-          "2:\n\t" "com  %A[r]\n\t" "com  %B[r]\n\t" "lsr  %B[r]\n\t"  // 32767
-          "1:\n\t"
+  __asm__("sub  %A[r], %A[b]\n\t" "sbc  %B[r], %B[b]\n\t" SYNHAND_SAT16_ON_OVERFLOW("r")
           : [r] "+r"(a)
           : [b] "r"(b));
   return a;
@@ -51,11 +56,7 @@ SYNHAND_ALWAYS_INLINE int16_t sub_sat16(int16_t a, int16_t b) {
 }
 SYNHAND_ALWAYS_INLINE int16_t add_sat16(int16_t a, int16_t b) {
 #if defined(__AVR__)
-  __asm__("add  %A[r], %A[b]\n\t" "adc  %B[r], %B[b]\n\t" "brvc 1f\n\t"
-          "bst  %B[r], 7\n\t" "clr  %A[r]\n\t" "clr  %B[r]\n\t" "brts 2f\n\t"
-          "sec\n\t" "ror  %B[r]\n\t" "rjmp 1f\n\t"
-          "2:\n\t" "com  %A[r]\n\t" "com  %B[r]\n\t" "lsr  %B[r]\n\t"
-          "1:\n\t"
+  __asm__("add  %A[r], %A[b]\n\t" "adc  %B[r], %B[b]\n\t" SYNHAND_SAT16_ON_OVERFLOW("r")
           : [r] "+r"(a)
           : [b] "r"(b));
   return a;
@@ -82,16 +83,23 @@ SYNHAND_ALWAYS_INLINE bool sub_overflows16(int16_t a, int16_t b, int16_t* r) {
 #endif
 }
 
+#if defined(__AVR__)
+// r = floor(a · b / 256) for 16-bit a and 8-bit b: the low byte's product contributes its high
+// byte, the high byte's (by `hi_mul`: mul unsigned, mulsu signed) all of its 16 bits.
+#define SYNHAND_MUL16X8_HI16(hi_mul)                                       \
+  "mul   %A[a], %[b]\n\t" "mov   %A[r], r1\n\t" "clr   %B[r]\n\t"          \
+  hi_mul " %B[a], %[b]\n\t" "add   %A[r], r0\n\t" "adc   %B[r], r1\n\t"    \
+  "clr   __zero_reg__\n\t"
+#endif
+
 // floor(a · b / 256) for an unsigned 8-bit b: two MULs on the AVR (a ·(2^(8-s)) / 256 is a >> s
 // exactly, without the shift's loop).
 SYNHAND_ALWAYS_INLINE int16_t mul16x8_hi16(int16_t a, uint8_t b) {
 #if defined(__AVR__)
   int16_t r;
-  __asm__("mul   %A[a], %[b]\n\t" "mov   %A[r], r1\n\t" "clr   %B[r]\n\t"
-          "mulsu %B[a], %[b]\n\t" "add   %A[r], r0\n\t" "adc   %B[r], r1\n\t"
-          "clr   __zero_reg__\n\t"
+  __asm__(SYNHAND_MUL16X8_HI16("mulsu")  // a's high byte signed
           : [r] "=&r"(r)
-          : [a] "a"(a), [b] "a"(b)
+          : [a] "a"(a), [b] "a"(b)  // mulsu takes r16..r23
           : "r0");
   return r;
 #else
@@ -127,9 +135,7 @@ SYNHAND_ALWAYS_INLINE int32_t mul16x16su(int16_t a, uint16_t b) {
 SYNHAND_ALWAYS_INLINE uint16_t mulu16x8_hi16(uint16_t a, uint8_t b) {
 #if defined(__AVR__)
   uint16_t r;
-  __asm__("mul  %A[a], %[b]\n\t" "mov  %A[r], r1\n\t" "clr  %B[r]\n\t"
-          "mul  %B[a], %[b]\n\t" "add  %A[r], r0\n\t" "adc  %B[r], r1\n\t"
-          "clr  __zero_reg__\n\t"
+  __asm__(SYNHAND_MUL16X8_HI16("mul")
           : [r] "=&r"(r)
           : [a] "r"(a), [b] "r"(b)
           : "r0");
