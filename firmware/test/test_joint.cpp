@@ -4,11 +4,11 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
-#include <stdlib.h>
 
 #include "core/control/joint.h"
 

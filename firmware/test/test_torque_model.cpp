@@ -84,7 +84,12 @@ TEST_CASE("current sense: 500 mV/A into a 10-bit ADC at 5 V") {
   CHECK(adc_counts_for_current_ma(5000) == 512);
   CHECK(adc_counts_for_current_ma(20000) == 1023);
   CHECK(adc_counts_for_current_ma(-5) == 0);
-  // Sub-count resolution from a Q8 filter output: 14.336 counts = 140 mA.
-  CHECK(current_ma_from_adc_q8(3670) == 140);
-  CHECK(current_ma_from_adc_q8(512L << 8) == 5000);
+  // Sub-count resolution from the joint filter's Q6 output: 14.33 counts = 140 mA.
+  CHECK(current_ma_from_adc_q6(917) == 140);
+  CHECK(current_ma_from_adc_q6(512u << 6) == 5000);
+  // and on whole counts the same rounding as the plain conversion, for every count
+  int differ = 0;
+  for (uint16_t adc = 0; adc <= 1023; ++adc)
+    if (current_ma_from_adc_q6(static_cast<uint16_t>(adc * 64u)) != current_ma_from_adc(adc)) ++differ;
+  CHECK(differ == 0);
 }

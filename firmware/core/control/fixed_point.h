@@ -1,4 +1,5 @@
-// fixed_point.h — saturating integer arithmetic shared by the control and safety modules.
+// fixed_point.h — saturating integer arithmetic and the tick's products (inline assembly on the
+// AVR), shared by the control and safety modules.
 #pragma once
 #include <stdint.h>
 

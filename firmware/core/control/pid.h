@@ -110,7 +110,7 @@ class Pid {
   int16_t out_;
   uint16_t dt_nom_us_;
   uint8_t integ_frac_;  // the integrator's bits below Q16
-  uint8_t d_shift_;
+  uint8_t d_shift_;      // for the derivative's rare 32-bit step (its product by d_alpha_q8_ there costs every tick ~55 cycles of registers)
   uint8_t d_alpha_q8_;  // 2^(8 - d_shift): the low-pass step as a product (0: d_shift 0, no filter)
   bool has_d_;          // kd_ != 0, tested in one byte
   bool d_clamp_;        // d_lim_q4_ below what d_q4_ can reach

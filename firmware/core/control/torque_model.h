@@ -52,11 +52,6 @@ class TorqueModel {
 inline int16_t current_ma_from_adc(uint16_t counts) {
   return static_cast<int16_t>((static_cast<int32_t>(counts) * 625 + 32) >> 6);
 }
-// For a filter output in Q8 counts (sub-count resolution from averaging).
-inline int16_t current_ma_from_adc_q8(int32_t counts_q8) {
-  // 625/2^14 = 2500/2^16: the shift by 16 is a byte move on the AVR, a shift by 14 a loop.
-  return static_cast<int16_t>((counts_q8 * 2500 + 32768) >> 16);
-}
 // For the joint's current filter, Q6 counts: 625/2^6/2^6 = 10000/2^16, the high half of a 16x16
 // product (65472·10000 < 2^32).
 inline int16_t current_ma_from_adc_q6(uint16_t counts_q6) {
