@@ -75,7 +75,7 @@ synhand_build_id(${SYNHAND_ROOT} SYNHAND_BUILD_ID SYNHAND_HASHED_FILES)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SYNHAND_HASHED_FILES})
 message(STATUS "synhand build id: ${SYNHAND_BUILD_ID}")
 
-file(GLOB SYNHAND_AVR_SOURCES CONFIGURE_DEPENDS ${SYNHAND_ROOT}/firmware/avr/*.cpp)
+file(GLOB SYNHAND_AVR_SOURCES CONFIGURE_DEPENDS ${SYNHAND_ROOT}/firmware/avr/*.cpp ${SYNHAND_ROOT}/firmware/avr/*.S)
 # Only main.cpp sees the id, so a new id recompiles one file.
 set_source_files_properties(${SYNHAND_ROOT}/firmware/avr/main.cpp PROPERTIES
   COMPILE_DEFINITIONS SYNHAND_BUILD_ID=${SYNHAND_BUILD_ID})

@@ -7,7 +7,10 @@ each by a small program of firmware/test/avr/ that prints PASS <n> or its first 
   one-pass COBS + CRC encoder (firmware/avr/crc32_avr.cpp) against the groups' definition, a
   bitwise CRC, the published check value, and cobs_encode followed by crc32_update;
 - pid_check.cpp: the PID (firmware/core/control/pid.cpp), whose tick path uses that assembly,
-  against its plain-C reference (firmware/test/pid_reference.h), bit for bit over random steps."""
+  against its plain-C reference (firmware/test/pid_reference.h), bit for bit over random steps;
+- joint_check.cpp: Joint::update(), whose usual tick is firmware/avr/joint_update.S, against the
+  C++ Joint::update_general(), bit for bit (the PWM and every byte of the joint) over random
+  configurations, commands and inputs, with at least the given number of usual ticks."""
 from __future__ import annotations
 
 import re
@@ -26,6 +29,8 @@ CHECKS = {
     "fixed_point_check.cpp": ((), 2 * 65536 + 8 * 2 * 65536),
     "frame_check.cpp": (("avr/crc32_avr.cpp", "core/link/cobs.cpp"), 5000),
     "pid_check.cpp": (("core/control/pid.cpp",), 60 * 400),
+    "joint_check.cpp": (("core/control/joint.cpp", "core/control/pid.cpp", "core/control/filter.cpp",
+                         "core/control/torque_model.cpp", "avr/joint_update.S"), 17000),
 }
 
 

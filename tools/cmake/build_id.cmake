@@ -2,16 +2,16 @@
 #
 # id = first 8 hex digits of SHA-256 over the lines "<path> <sha256 of file>\n", paths relative
 # to the repository root with '/' and sorted, for firmware/core/**/*.{h,cpp},
-# firmware/avr/*.{h,cpp} and firmware/boards/*.h. tools/cmake/pio_build_id.py computes the same
+# firmware/avr/*.{h,cpp,S} and firmware/boards/*.h. tools/cmake/pio_build_id.py computes the same
 # for PlatformIO builds. Both roles of one tree get the same id; HELLO reports the role apart.
 
 # synhand_build_id(<repository root> <out id "0x........"> <out list of the hashed files>)
 function(synhand_build_id root out_id out_files)
   file(GLOB_RECURSE files RELATIVE "${root}"
     "${root}/firmware/core/*.h" "${root}/firmware/core/*.cpp"
-    "${root}/firmware/avr/*.h" "${root}/firmware/avr/*.cpp"
+    "${root}/firmware/avr/*.h" "${root}/firmware/avr/*.cpp" "${root}/firmware/avr/*.S"
     "${root}/firmware/boards/*.h")
-  # GLOB_RECURSE on avr/ would also find deeper folders; the image takes avr/*.cpp only.
+  # GLOB_RECURSE on avr/ would also find deeper folders; the image takes avr/*.cpp and *.S only.
   list(FILTER files EXCLUDE REGEX "^firmware/(avr|boards)/.*/")
   list(SORT files)
   set(manifest "")

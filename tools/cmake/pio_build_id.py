@@ -13,7 +13,7 @@ def hashed_files(root):
     out = []
     for folder, exts, recursive in (
         ("firmware/core", (".h", ".cpp"), True),
-        ("firmware/avr", (".h", ".cpp"), False),
+        ("firmware/avr", (".h", ".cpp", ".S"), False),
         ("firmware/boards", (".h",), False),
     ):
         base = os.path.join(root, folder)

@@ -127,6 +127,7 @@ class CurrentFilter {
   CurrentFilter& operator=(const CurrentFilter&) = delete;
   uint16_t prime(uint16_t adc);
 
+  friend struct JointLayout;  // firmware/avr/joint_layout.cpp: the fields joint_update.S reads
   uint16_t y_q6_;       // output (the IIR's state)
   uint16_t sum_;        // moving average: sum of the ring
   uint16_t recip_q15_;  // 32768 / length

@@ -199,9 +199,14 @@ int16_t Joint::run_torque(uint8_t periods, int16_t regulate_ma) {
   return dir > 0 ? mag : static_cast<int16_t>(-mag);
 }
 
+#if !defined(__AVR__)
+// On the AVR, firmware/avr/joint_update.S: the usual tick in assembly, every other tick here.
+int16_t Joint::update(const JointInput& in) { return update_general(in); }
+#endif
+
 // Without GCC's tree loop optimisations: its few loops (a late tick's periods) gain nothing from
 // them, and the registers they take cost the rest of the update ~25 cycles (tools/bench board).
-SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update(const JointInput& in) {
+SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update_general(const JointInput& in) {
   uint8_t flags = 0;  // a local: one store at the end instead of a read-modify-write each
   const uint8_t n = periods_in(in.dt_us, dt_nom_us_, Pid::kMaxCatchUpTicks);
 

@@ -90,6 +90,10 @@ class Joint {
 
   // One control tick; returns the PWM ‰ for Hal::motor_set (motor polarity applied).
   int16_t update(const JointInput& in);
+  // The same tick by the path that handles every case. On the AVR update() does the usual tick in
+  // assembly and hands every other to this one (firmware/avr/joint_update.S); both give the same
+  // state and output, which firmware/test/avr/joint_check.cpp checks on the chip.
+  int16_t update_general(const JointInput& in);
 
   // ---- state for telemetry and the safety modules ----
   uint8_t mode() const { return mode_; }
@@ -111,6 +115,8 @@ class Joint {
  private:
   int16_t measure_position(int32_t count) const;
   int16_t run_torque(uint8_t periods, int16_t regulate_ma);
+
+  friend struct JointLayout;  // firmware/avr/joint_layout.cpp: the fields joint_update.S reads
 
   // Member order matters on the AVR: loads reach 63 bytes past the object's address in one
   // instruction, so the per-tick state comes first and the filter's ring last.

@@ -94,6 +94,7 @@ class Pid {
   // integrate()'s clamps when the integrator or the sum reaches a limit; returns the sum.
   int32_t saturate(int32_t pd);
 
+  friend struct JointLayout;  // firmware/avr/joint_layout.cpp: the fields joint_update.S reads
   Gain16 kp_;
   Gain16 ki_;
   Gain16 kd_;
