@@ -30,6 +30,7 @@ struct JointLayout {
   SYNHAND_AT(Joint, primed_, SYNHAND_J_PRIMED);
   SYNHAND_AT(Joint, hold_pending_, SYNHAND_J_HOLD_PENDING);
   SYNHAND_AT(Joint, transfer_, SYNHAND_J_TRANSFER);
+  SYNHAND_AT(Joint, steady_, SYNHAND_J_STEADY);
   SYNHAND_AT(Joint, zero_count_, SYNHAND_J_ZERO_COUNT);
   SYNHAND_AT(Joint, pos_per_count_q16_, SYNHAND_J_POS_PER_COUNT);
   SYNHAND_AT(Joint, count_lim_, SYNHAND_J_COUNT_LIM);

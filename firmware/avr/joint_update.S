@@ -14,12 +14,12 @@
 // the derivative's 17-bit step, its clamp, and Pid::saturate() (called) at an output limit.
 //
 // Why: GCC keeps the rare paths' values in registers across the whole C++ update and saves 18 of
-// them on every call; this saves 9 and never spills (docs/firmware_control.md, "Joint update").
+// them on every call; this saves 7 and never spills (docs/firmware_control.md, "Joint update").
 // firmware/test/avr/joint_check.cpp holds it to update_general() bit for bit on random ticks,
 // configurations and inputs, on the chip; joint_layout.h gives it the fields' offsets.
 //
 // Registers: r2 zero (r1 holds products between MULs), r12:r13 the input (then r13 the flags),
-// r14:r15 the joint, Y the PID of the mode, Z the joint (or its filter), the rest scratch.
+// r14:r15 the joint, Z the joint (or its filter, or the PID of the mode), the rest scratch.
 #include "avr/joint_layout.h"
 
 #define ZR r2
@@ -30,7 +30,7 @@
 #define PID_SATURATE _ZN7synhand3Pid8saturateEl
 
 // p = x · m for a signed x (xl:xh) and the unsigned mantissa m (ml:mh), all four bytes (p0..p3,
-// pairs p0:p1 and p2:p3 even); then · 256^k, k the Gain16's byte at Y+g+2. Operands in r16..r23.
+// pairs p0:p1 and p2:p3 even); then · 256^k, k the Gain16's byte at Z+g+2. Operands in r16..r23.
 .macro MUL_GAIN g, xl, xh, ml, mh, p0, p1, p2, p3
   mul   \xl, \ml
   movw  \p0, r0
@@ -46,7 +46,7 @@
   adc   \p2, r1
   adc   \p3, ZR
   clr   r1
-  ldd   r0, Y+\g+2
+  ldd   r0, Z+\g+2
   tst   r0
   breq  3f
   dec   r0
@@ -77,8 +77,6 @@
 .Lbail:                        // not the usual tick: the general update, from unchanged state
   movw  r24, r14
   movw  r22, r12
-  pop   r29
-  pop   r28
   pop   r17
   pop   r16
   pop   r15
@@ -95,8 +93,6 @@ UPDATE:
   push  r15
   push  r16
   push  r17
-  push  r28
-  push  r29
   clr   ZR
   movw  r14, r24               // the joint
   movw  r12, r22               // the input
@@ -112,22 +108,9 @@ UPDATE:
   cp    r18, r20
   cpc   r19, r21
   brne  .Lbail
-  ldd   r18, Z+SYNHAND_J_PRIMED
-  ldd   r19, Z+SYNHAND_J_HOLD_PENDING
-  dec   r18                    // primed (1) and not pending (0)
-  or    r18, r19
-  brne  .Lbail
-  ldd   r18, Z+SYNHAND_J_CAP_Q16
-  ldd   r19, Z+SYNHAND_J_CAP_Q16+1
-  or    r18, r19
-  brne  .Lbail
-  ldd   r18, Z+SYNHAND_J_CAP_Q16+2
-  ldd   r19, Z+SYNHAND_J_CAP_Q16+3
-  ldd   r20, Z+SYNHAND_J_PWM_LIMIT
-  ldd   r21, Z+SYNHAND_J_PWM_LIMIT+1
-  cp    r18, r20
-  cpc   r19, r21
-  brne  .Lbail
+  ldd   r18, Z+SYNHAND_J_STEADY   // the state's part of the conditions (Joint::refresh_steady)
+  tst   r18
+  breq  .Lbail
   // regulate = min(regulate_capped_ma_, in.current_cap_ma) -> r20:r21, must be > 0
   ld    r18, X+
   ld    r19, X
@@ -141,27 +124,6 @@ UPDATE:
   cp    r20, r1
   cpc   r21, r1
   breq  .Lbail
-  ldd   r18, Z+SYNHAND_J_MODE
-  cpi   r18, SYNHAND_MODE_POSITION
-  breq  .Lmode_ok
-  cpi   r18, SYNHAND_MODE_TORQUE
-  brne  .Lbail_mid
-  ldd   r18, Z+SYNHAND_J_TRANSFER
-  cpse  r18, r1
-  rjmp  .Lbail_mid
-  ldd   r18, Z+SYNHAND_J_SHAPED_TAU
-  ldd   r19, Z+SYNHAND_J_SHAPED_TAU+1
-  cp    r18, r1
-  cpc   r19, r1
-  breq  .Lbail_mid
-  ldd   r22, Z+SYNHAND_J_DIR
-  tst   r22
-  breq  .Lbail_mid
-  eor   r22, r19               // dir_ and the shaped target of one sign
-  brpl  .Lmode_ok
-.Lbail_mid:
-  rjmp  .Lbail
-.Lmode_ok:
 
   // ---- position: (count - zero_count_) saturated to ±count_lim_, · pos_per_count_q16_ ----
   movw  r26, r12
@@ -281,15 +243,7 @@ UPDATE:
 .Lfilter:
   subi  r30, lo8(-(SYNHAND_J_FILTER))
   sbci  r31, hi8(-(SYNHAND_J_FILTER))
-  ldd   r18, Z+SYNHAND_F_KIND
-  cpi   r18, SYNHAND_FILTER_IIR
-  brne  .Lbail_near
-  ldd   r18, Z+SYNHAND_F_PRIMED
-  tst   r18
-  breq  .Lbail_near
   ldd   r22, Z+SYNHAND_F_ALPHA
-  tst   r22
-  breq  .Lbail_near
   movw  r26, r12
   adiw  r26, SYNHAND_IN_ADC
   ld    r18, X+
@@ -395,9 +349,8 @@ UPDATE:
 .Lsp_pos:
   movw  r16, r24
 .Lsp_target:
-  movw  r28, r14
-  subi  r28, lo8(-(SYNHAND_J_POS_PID))
-  sbci  r29, hi8(-(SYNHAND_J_POS_PID))
+  subi  r30, lo8(-(SYNHAND_J_POS_PID))
+  sbci  r31, hi8(-(SYNHAND_J_POS_PID))
   rjmp  .Lpid
 
 .Lsp_ovf:                      // |target - pos| beyond 16 bits: 32767 at most is within a deadband
@@ -441,11 +394,10 @@ UPDATE:
   std   Z+SYNHAND_J_I_TARGET, r26
   std   Z+SYNHAND_J_I_TARGET+1, r27
   movw  r24, r18               // the measurement: |I|
-  movw  r28, r14
-  subi  r28, lo8(-(SYNHAND_J_CUR_PID))
-  sbci  r29, hi8(-(SYNHAND_J_CUR_PID))
+  subi  r30, lo8(-(SYNHAND_J_CUR_PID))
+  sbci  r31, hi8(-(SYNHAND_J_CUR_PID))
 
-  // ---- the PID (Y): setpoint r16:r17, measurement r24:r25 ----
+  // ---- the PID (Z): setpoint r16:r17, measurement r24:r25 ----
 .Lpid:
   sub   r16, r24               // e = sub_sat16(sp, meas)
   sbc   r17, r25
@@ -458,8 +410,8 @@ UPDATE:
   rjmp  1f
   NEG16 r22, r23               // |e|, 32768 too
 1:
-  ldd   r18, Y+SYNHAND_P_E_LIM_PI
-  ldd   r19, Y+SYNHAND_P_E_LIM_PI+1
+  ldd   r18, Z+SYNHAND_P_E_LIM_PI
+  ldd   r19, Z+SYNHAND_P_E_LIM_PI+1
   cp    r18, r22
   cpc   r19, r23
   brsh  1f
@@ -468,20 +420,20 @@ UPDATE:
   clt                          // T: the integral takes another clamp of e
 .Le_p:
   // D on the measurement, low-passed: d_q4_ += (dm·16 - d_q4_) · 2^-d_shift
-  ldd   r0, Y+SYNHAND_P_HAS_D
+  ldd   r0, Z+SYNHAND_P_HAS_D
   tst   r0
   brne  1f
   rjmp  .Lno_d
 1:
   clr   r22
   clr   r23
-  ldd   r0, Y+SYNHAND_P_HAS_PREV
+  ldd   r0, Z+SYNHAND_P_HAS_PREV
   tst   r0
   breq  .Ldm_done
   movw  r22, r24
-  ldd   r0, Y+SYNHAND_P_PREV
+  ldd   r0, Z+SYNHAND_P_PREV
   sub   r22, r0
-  ldd   r0, Y+SYNHAND_P_PREV+1
+  ldd   r0, Z+SYNHAND_P_PREV+1
   sbc   r23, r0
   brvc  1f
   rjmp  .Ldm_sat
@@ -499,10 +451,10 @@ UPDATE:
   rjmp  .Ldm_lo
 1:
 .Ldm_done:
-  std   Y+SYNHAND_P_PREV, r24
-  std   Y+SYNHAND_P_PREV+1, r25
+  std   Z+SYNHAND_P_PREV, r24
+  std   Z+SYNHAND_P_PREV+1, r25
   ldi   r18, 1
-  std   Y+SYNHAND_P_HAS_PREV, r18
+  std   Z+SYNHAND_P_HAS_PREV, r18
   lsl   r22                    // x = dm · 16
   rol   r23
   lsl   r22
@@ -511,9 +463,9 @@ UPDATE:
   rol   r23
   lsl   r22
   rol   r23
-  ldd   r18, Y+SYNHAND_P_D_Q4
-  ldd   r19, Y+SYNHAND_P_D_Q4+1
-  ldd   r20, Y+SYNHAND_P_D_ALPHA
+  ldd   r18, Z+SYNHAND_P_D_Q4
+  ldd   r19, Z+SYNHAND_P_D_Q4+1
+  ldd   r20, Z+SYNHAND_P_D_ALPHA
   tst   r20
   brne  1f
   rjmp  .Ld_unfiltered
@@ -532,65 +484,65 @@ UPDATE:
   adc   r19, r1
   clr   r1
 .Ld_have:
-  std   Y+SYNHAND_P_D_Q4, r18
-  std   Y+SYNHAND_P_D_Q4+1, r19
-  ldd   r0, Y+SYNHAND_P_D_CLAMP
+  std   Z+SYNHAND_P_D_Q4, r18
+  std   Z+SYNHAND_P_D_Q4+1, r19
+  ldd   r0, Z+SYNHAND_P_D_CLAMP
   tst   r0
   breq  1f
   rjmp  .Ld_clamp
 1:
 .Ld_clamped:
-  ldd   r20, Y+SYNHAND_P_KD
-  ldd   r21, Y+SYNHAND_P_KD+1
+  ldd   r20, Z+SYNHAND_P_KD
+  ldd   r21, Z+SYNHAND_P_KD+1
   MUL_GAIN SYNHAND_P_KD, r18, r19, r20, r21, r22, r23, r24, r25
 .Lp:
   // P, then pd = P - D (D in r22..r25)
-  ldd   r18, Y+SYNHAND_P_KP
-  ldd   r19, Y+SYNHAND_P_KP+1
+  ldd   r18, Z+SYNHAND_P_KP
+  ldd   r19, Z+SYNHAND_P_KP+1
   MUL_GAIN SYNHAND_P_KP, r16, r17, r18, r19, r20, r21, r26, r27
   sub   r20, r22
   sbc   r21, r23
   sbc   r26, r24
   sbc   r27, r25
-  std   Y+SYNHAND_P_PD, r20
-  std   Y+SYNHAND_P_PD+1, r21
-  std   Y+SYNHAND_P_PD+2, r26
-  std   Y+SYNHAND_P_PD+3, r27
+  std   Z+SYNHAND_P_PD, r20
+  std   Z+SYNHAND_P_PD+1, r21
+  std   Z+SYNHAND_P_PD+2, r26
+  std   Z+SYNHAND_P_PD+3, r27
 
   // I: Q24 increment, its low byte into the carried fraction
   brtc  1f
   pop   r17                    // the error before its P clamp
   pop   r16
-  ldd   r18, Y+SYNHAND_P_E_LIM_I
-  ldd   r19, Y+SYNHAND_P_E_LIM_I+1
+  ldd   r18, Z+SYNHAND_P_E_LIM_I
+  ldd   r19, Z+SYNHAND_P_E_LIM_I+1
   rcall .Lclamp_sym
 1:
-  ldd   r18, Y+SYNHAND_P_KI
-  ldd   r19, Y+SYNHAND_P_KI+1
+  ldd   r18, Z+SYNHAND_P_KI
+  ldd   r19, Z+SYNHAND_P_KI+1
   MUL_GAIN SYNHAND_P_KI, r16, r17, r18, r19, r22, r23, r24, r25
   mov   r12, r25
   lsl   r12
   sbc   r12, r12               // the increment's sign byte
-  ldd   r0, Y+SYNHAND_P_FRAC
+  ldd   r0, Z+SYNHAND_P_FRAC
   add   r0, r22
-  std   Y+SYNHAND_P_FRAC, r0
-  ldd   r16, Y+SYNHAND_P_INTEG
-  ldd   r17, Y+SYNHAND_P_INTEG+1
-  ldd   r18, Y+SYNHAND_P_INTEG+2
-  ldd   r19, Y+SYNHAND_P_INTEG+3
+  std   Z+SYNHAND_P_FRAC, r0
+  ldd   r16, Z+SYNHAND_P_INTEG
+  ldd   r17, Z+SYNHAND_P_INTEG+1
+  ldd   r18, Z+SYNHAND_P_INTEG+2
+  ldd   r19, Z+SYNHAND_P_INTEG+3
   adc   r16, r23               // + (inc >> 8) + the fraction's carry
   adc   r17, r24
   adc   r18, r25
   adc   r19, r12
-  std   Y+SYNHAND_P_INTEG, r16
-  std   Y+SYNHAND_P_INTEG+1, r17
-  std   Y+SYNHAND_P_INTEG+2, r18
-  std   Y+SYNHAND_P_INTEG+3, r19
+  std   Z+SYNHAND_P_INTEG, r16
+  std   Z+SYNHAND_P_INTEG+1, r17
+  std   Z+SYNHAND_P_INTEG+2, r18
+  std   Z+SYNHAND_P_INTEG+3, r19
   // the integrator and the sum inside [out_min, out_max): no clamp, the output is the sum rounded
-  ldd   r22, Y+SYNHAND_P_OUT_MIN
-  ldd   r23, Y+SYNHAND_P_OUT_MIN+1
-  ldd   r24, Y+SYNHAND_P_OUT_MAX
-  ldd   r25, Y+SYNHAND_P_OUT_MAX+1
+  ldd   r22, Z+SYNHAND_P_OUT_MIN
+  ldd   r23, Z+SYNHAND_P_OUT_MIN+1
+  ldd   r24, Z+SYNHAND_P_OUT_MAX
+  ldd   r25, Z+SYNHAND_P_OUT_MAX+1
   cp    r18, r22
   cpc   r19, r23
   brlt  .Lsaturate
@@ -611,8 +563,8 @@ UPDATE:
   adc   r18, r1
   adc   r19, r1
 .Lout:
-  std   Y+SYNHAND_P_OUT, r18
-  std   Y+SYNHAND_P_OUT+1, r19
+  std   Z+SYNHAND_P_OUT, r18
+  std   Z+SYNHAND_P_OUT+1, r19
 
   // ---- the joint's output ----
   movw  r30, r14
@@ -648,8 +600,6 @@ UPDATE:
   NEG16 r18, r19
 4:
   movw  r24, r18
-  pop   r29
-  pop   r28
   pop   r17
   pop   r16
   pop   r15
@@ -661,7 +611,7 @@ UPDATE:
 
   // ---- the PID's rare paths ----
 .Lsaturate:                    // Pid::saturate(pd): the clamps at a limit; returns the sum
-  movw  r24, r28
+  movw  r24, r30
   movw  r22, r26               // pd in r20..r23
   call  PID_SATURATE
   lsl   r23                    // rounded: + 0x8000, >> 16
@@ -671,10 +621,10 @@ UPDATE:
   rjmp  .Lout
 
 .Lno_d:                        // Kd = 0: the measurement kept, D = 0
-  std   Y+SYNHAND_P_PREV, r24
-  std   Y+SYNHAND_P_PREV+1, r25
+  std   Z+SYNHAND_P_PREV, r24
+  std   Z+SYNHAND_P_PREV+1, r25
   ldi   r18, 1
-  std   Y+SYNHAND_P_HAS_PREV, r18
+  std   Z+SYNHAND_P_HAS_PREV, r18
   clr   r22
   clr   r23
   clr   r24
@@ -696,8 +646,8 @@ UPDATE:
   set
   push  r16
   push  r17
-  ldd   r18, Y+SYNHAND_P_E_LIM_P
-  ldd   r19, Y+SYNHAND_P_E_LIM_P+1
+  ldd   r18, Z+SYNHAND_P_E_LIM_P
+  ldd   r19, Z+SYNHAND_P_E_LIM_P+1
   rcall .Lclamp_sym
   rjmp  .Le_p
 
@@ -721,7 +671,7 @@ UPDATE:
   ldi   r20, 0xFF
   sbrc  r23, 7
   clr   r20
-  ldd   r21, Y+SYNHAND_P_D_SHIFT
+  ldd   r21, Z+SYNHAND_P_D_SHIFT
 1:
   asr   r20
   ror   r23
@@ -733,8 +683,8 @@ UPDATE:
   rjmp  .Ld_have
 
 .Ld_clamp:                     // the D term's overflow bound
-  ldd   r20, Y+SYNHAND_P_D_LIM
-  ldd   r21, Y+SYNHAND_P_D_LIM+1
+  ldd   r20, Z+SYNHAND_P_D_LIM
+  ldd   r21, Z+SYNHAND_P_D_LIM+1
   cp    r20, r18
   cpc   r21, r19
   brge  1f

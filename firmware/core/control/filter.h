@@ -118,6 +118,8 @@ class CurrentFilter {
   void reset() { primed_ = false; }
   SYNHAND_ALWAYS_INLINE uint16_t step(uint16_t adc);  // 0..1023 in, Q6 counts out
   uint16_t value_q6() const { return y_q6_; }
+  // The IIR, primed and filtering (alpha < 1): step() is its usual step.
+  bool iir_ready() const { return primed_ && kind_ == FILTER_IIR && alpha_q8_ != 0; }
   uint8_t kind() const { return kind_; }
   uint8_t length() const { return len_; }
   uint8_t shift() const { return shift_; }

@@ -42,7 +42,7 @@ JointConfig joint_config_defaults() {
 Joint::Joint()
     : cap_q16_(static_cast<int32_t>(kPwmPermille) << 16), pos_(0), target_pos_(0),
       target_tau_(0), shaped_tau_(0), tau_current_ma_(0), i_target_ma_(0), i_abs_ma_(0), pwm_(0), cap_ma_(kNoCurrentCap), dir_(0), mode_(JOINT_OFF),
-      flags_(0), primed_(false), hold_pending_(false), transfer_(false), zero_count_(0), pos_per_count_q16_(65536),
+      flags_(0), primed_(false), hold_pending_(false), transfer_(false), steady_(false), zero_count_(0), pos_per_count_q16_(65536),
       count_lim_(32767), zero_frac_(0), pos_min_(-16000), pos_max_(16000), fold_q16_(0), soft_q8_(0), deadband_(0),
       limit_ma_(1600), regulate_ma_(1400), regulate_capped_ma_(1400), pwm_limit_(kPwmPermille), dt_nom_us_(1000), reversed_(false),
       counts_per_lsb_(1.0f) {
@@ -101,6 +101,14 @@ void Joint::configure(const JointConfig& c) {
   deadband_ = static_cast<int16_t>(round_sat32(c.pos_deadband_counts * 1e4f / acpr, 0, 32767));
   reversed_ = c.motor_reversed;
   cap_q16_ = clamp32(cap_q16_, 0, static_cast<int32_t>(pwm_limit_) << 16);
+  refresh_steady();
+}
+
+void Joint::refresh_steady() {
+  bool s = primed_ && !hold_pending_ && filter_.iir_ready() && cap_q16_ == static_cast<int32_t>(pwm_limit_) * 65536L;
+  if (mode_ == JOINT_TORQUE) s = s && !transfer_ && ((dir_ > 0 && shaped_tau_ > 0) || (dir_ < 0 && shaped_tau_ < 0));
+  else s = s && mode_ == JOINT_POSITION;
+  steady_ = s;
 }
 
 void Joint::set_mode(uint8_t mode) {
@@ -113,6 +121,7 @@ void Joint::set_mode(uint8_t mode) {
     pwm_ = 0;
     dir_ = 0;
     transfer_ = false;
+    refresh_steady();
     return;
   }
   if (mode == JOINT_POSITION) {
@@ -123,11 +132,13 @@ void Joint::set_mode(uint8_t mode) {
   } else {
     transfer_ = true;  // direction known only once the torque target is shaped
   }
+  refresh_steady();
 }
 
 int16_t Joint::set_position_target(int16_t target) {
   target_pos_ = clamp16(target, pos_min_, pos_max_);
   hold_pending_ = false;
+  refresh_steady();
   return target_pos_;
 }
 
@@ -136,6 +147,7 @@ void Joint::set_torque_target(int16_t tau) {
   target_tau_ = tau;
   shaped_tau_ = torque_.shape(tau);
   tau_current_ma_ = torque_.current_for_torque(shaped_tau_ < 0 ? static_cast<int16_t>(-shaped_tau_) : shaped_tau_);
+  refresh_steady();
 }
 
 void Joint::set_position(int16_t pos, int32_t encoder_count) {
@@ -150,6 +162,7 @@ void Joint::set_position(int16_t pos, int32_t encoder_count) {
     target_pos_ = clamp16(pos_, pos_min_, pos_max_);
     pos_pid_.preload(pwm_, target_pos_, pos_);
   }
+  refresh_steady();
 }
 
 SYNHAND_ALWAYS_INLINE int16_t Joint::measure_position(int32_t count) const {
@@ -230,6 +243,7 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update_gener
     flags_ = flags;
     pwm_ = 0;
     cap_q16_ = static_cast<int32_t>(pwm_limit_) << 16;
+    refresh_steady();
     return 0;
   }
 
@@ -304,6 +318,7 @@ SYNHAND_FLATTEN SYNHAND_NOINLINE SYNHAND_NO_LOOP_OPT int16_t Joint::update_gener
 
   flags_ = flags;
   pwm_ = out;
+  refresh_steady();
   return reversed_ ? static_cast<int16_t>(-out) : out;
 }
 

@@ -115,6 +115,10 @@ class Joint {
  private:
   int16_t measure_position(int32_t count) const;
   int16_t run_torque(uint8_t periods, int16_t regulate_ma);
+  // steady_ from the state the usual tick needs (firmware/avr/joint_update.S): measured, no hold
+  // pending, the filter the IIR and primed, the foldback ceiling at the PWM limit, position mode
+  // or the torque loop driving on. Called wherever that state changes.
+  void refresh_steady();
 
   friend struct JointLayout;  // firmware/avr/joint_layout.cpp: the fields joint_update.S reads
 
@@ -137,6 +141,7 @@ class Joint {
   bool primed_;            // a first update has measured the position
   bool hold_pending_;      // position mode entered before any measurement: hold at the first
   bool transfer_;          // the next torque-mode update starts bumplessly
+  bool steady_;            // the state lets the next tick be the usual one (refresh_steady)
 
   // fixed-point config
   int32_t zero_count_;         // encoder count at the zero (plus zero_frac_)
