@@ -14,7 +14,7 @@
 // the derivative's 17-bit step, its clamp, and Pid::saturate() (called) at an output limit.
 //
 // Why: GCC keeps the rare paths' values in registers across the whole C++ update and saves 18 of
-// them on every call; this saves 7 and never spills (docs/firmware_control.md, "Joint update").
+// them on every call; this saves 7 and never spills (docs/firmware_control.md, "Cost on the ATmega2560").
 // firmware/test/avr/joint_check.cpp holds it to update_general() bit for bit on random ticks,
 // configurations and inputs, on the chip; joint_layout.h gives it the fields' offsets.
 //
@@ -86,6 +86,23 @@
   pop   r2
   jmp   UPDATE_GENERAL
 UPDATE:
+  // Checked before anything is saved, so that any other tick costs only these few cycles more.
+  movw  r30, r24
+  ldd   r18, Z+SYNHAND_J_STEADY   // the state's part of the conditions (Joint::refresh_steady)
+  tst   r18
+  breq  .Lgeneral
+  movw  r26, r22
+  adiw  r26, SYNHAND_IN_DT
+  ld    r18, X+
+  ld    r19, X+                // X: in.current_cap_ma
+  ldd   r20, Z+SYNHAND_J_DT_NOM
+  ldd   r21, Z+SYNHAND_J_DT_NOM+1
+  cp    r18, r20
+  cpc   r19, r21
+  breq  1f
+.Lgeneral:
+  jmp   UPDATE_GENERAL
+1:
   push  r2
   push  r12
   push  r13
@@ -96,21 +113,7 @@ UPDATE:
   clr   ZR
   movw  r14, r24               // the joint
   movw  r12, r22               // the input
-  movw  r30, r24
-  movw  r26, r22
 
-  // ---- is it the usual tick? ----
-  adiw  r26, SYNHAND_IN_DT
-  ld    r18, X+
-  ld    r19, X+                // X: in.current_cap_ma
-  ldd   r20, Z+SYNHAND_J_DT_NOM
-  ldd   r21, Z+SYNHAND_J_DT_NOM+1
-  cp    r18, r20
-  cpc   r19, r21
-  brne  .Lbail
-  ldd   r18, Z+SYNHAND_J_STEADY   // the state's part of the conditions (Joint::refresh_steady)
-  tst   r18
-  breq  .Lbail
   // regulate = min(regulate_capped_ma_, in.current_cap_ma) -> r20:r21, must be > 0
   ld    r18, X+
   ld    r19, X
