@@ -37,7 +37,9 @@ struct JointLayout {
   SYNHAND_AT(Joint, zero_frac_, SYNHAND_J_ZERO_FRAC);
   SYNHAND_AT(Joint, pos_min_, SYNHAND_J_POS_MIN);
   SYNHAND_AT(Joint, pos_max_, SYNHAND_J_POS_MAX);
+  SYNHAND_AT(Joint, fold_q16_, SYNHAND_J_FOLD_Q16);
   SYNHAND_AT(Joint, deadband_, SYNHAND_J_DEADBAND);
+  SYNHAND_AT(Joint, limit_ma_, SYNHAND_J_LIMIT_MA);
   SYNHAND_AT(Joint, regulate_capped_ma_, SYNHAND_J_REGULATE_CAPPED);
   SYNHAND_AT(Joint, pwm_limit_, SYNHAND_J_PWM_LIMIT);
   SYNHAND_AT(Joint, dt_nom_us_, SYNHAND_J_DT_NOM);
@@ -78,10 +80,11 @@ struct JointLayout {
   SYNHAND_AT(CurrentFilter, primed_, SYNHAND_F_PRIMED);
 #undef SYNHAND_AT
 
+  static_assert(JOINT_FLAG_AT_LIMIT < 0x80 && JOINT_FLAG_PWM_SATURATED < 0x80, "bit 7 of the flags is joint_update.S's own mark");
   static_assert(sizeof(int16_t) == 2 && sizeof(int32_t) == 4 && sizeof(bool) == 1, "the AVR's sizes");
   static_assert(JOINT_POSITION == SYNHAND_MODE_POSITION && JOINT_TORQUE == SYNHAND_MODE_TORQUE, "modes");
   static_assert(FILTER_IIR == SYNHAND_FILTER_IIR, "filter kinds");
-  static_assert(JOINT_FLAG_CURRENT_LIMITED == SYNHAND_FLAG_CURRENT_LIMITED && JOINT_FLAG_TORQUE_SHAPED == SYNHAND_FLAG_TORQUE_SHAPED &&
+  static_assert(JOINT_FLAG_CURRENT_LIMITED == SYNHAND_FLAG_CURRENT_LIMITED && JOINT_FLAG_OVERCURRENT == SYNHAND_FLAG_OVERCURRENT && JOINT_FLAG_TORQUE_SHAPED == SYNHAND_FLAG_TORQUE_SHAPED &&
                     JOINT_FLAG_PWM_SATURATED == SYNHAND_FLAG_PWM_SATURATED,
                 "flags");
 };

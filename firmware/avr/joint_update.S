@@ -28,6 +28,7 @@
 #define UPDATE _ZN7synhand5Joint6updateERKNS_10JointInputE
 #define UPDATE_GENERAL _ZN7synhand5Joint14update_generalERKNS_10JointInputE
 #define PID_SATURATE _ZN7synhand3Pid8saturateEl
+#define PID_TRACK _ZN7synhand3Pid5trackEi
 
 // p = x · m for a signed x (xl:xh) and the unsigned mantissa m (ml:mh), all four bytes (p0..p3,
 // pairs p0:p1 and p2:p3 even); then · 256^k, k the Gain16's byte at Z+g+2. Operands in r16..r23.
@@ -314,11 +315,6 @@ UPDATE:
   lsl   r16
   adc   r18, r1
   adc   r19, r1
-  cp    r20, r18               // regulate < |I|: the foldback acts
-  cpc   r21, r19
-  brge  1f
-  rjmp  .Lbail
-1:
 
   // ---- the usual tick: store the measurements ----
   std   Z+SYNHAND_F_Y, r26
@@ -329,6 +325,16 @@ UPDATE:
   std   Z+SYNHAND_J_I_ABS, r18
   std   Z+SYNHAND_J_I_ABS+1, r19
   clr   FLAGS
+  // the foldback steps while |I| is above its level or the ceiling below the PWM limit
+  cp    r20, r18
+  cpc   r21, r19
+  brge  1f
+  rjmp  .Lfold
+1:
+  ldd   r22, Z+SYNHAND_J_STEADY
+  sbrs  r22, 1
+  rjmp  .Lfold
+.Lfold_done:
   ldd   r22, Z+SYNHAND_J_MODE
   cpi   r22, SYNHAND_MODE_TORQUE
   breq  .Ltorque
@@ -377,7 +383,7 @@ UPDATE:
   cpc   r17, r23
   breq  1f
   ldi   r22, SYNHAND_FLAG_TORQUE_SHAPED
-  mov   FLAGS, r22
+  or    FLAGS, r22
 1:
   ldd   r16, Z+SYNHAND_J_TAU_CURRENT
   ldd   r17, Z+SYNHAND_J_TAU_CURRENT+1
@@ -579,6 +585,9 @@ UPDATE:
   rjmp  1f
   NEG16 r18, r19               // the magnitude in the drive's direction
 1:
+  sbrc  FLAGS, 7               // the foldback stepped: its ceiling on the stack
+  rjmp  .Lfold_out
+.Lfold_back:
   ldd   r20, Z+SYNHAND_J_PWM_LIMIT
   ldd   r21, Z+SYNHAND_J_PWM_LIMIT+1
   cp    r18, r20
@@ -704,6 +713,165 @@ UPDATE:
   movw  r18, r22
 2:
   rjmp  .Ld_clamped
+
+  // ---- the foldback (Joint::update_general's): the PWM ceiling integrates (regulate - |I|) ----
+  // In: regulate r20:r21, |I| r18:r19, the position r24:r25 (all kept), Z the joint.
+.Lfold:
+  push  r24
+  push  r25
+  movw  r22, r20
+  sub   r22, r18               // over = regulate - |I|, both within 0..10000
+  sbc   r23, r19
+  brpl  2f
+  ldd   r26, Z+SYNHAND_J_LIMIT_MA
+  ldd   r27, Z+SYNHAND_J_LIMIT_MA+1
+  cp    r26, r18
+  cpc   r27, r19
+  brge  1f
+  ldi   r26, SYNHAND_FLAG_OVERCURRENT
+  or    FLAGS, r26
+1:
+  // above the level the ceiling starts from the drive applied (the last tick's PWM)
+  ldd   r26, Z+SYNHAND_J_PWM
+  ldd   r27, Z+SYNHAND_J_PWM+1
+  sbrs  r27, 7
+  rjmp  1f
+  NEG16 r26, r27
+1:
+  ldd   r16, Z+SYNHAND_J_CAP_Q16+2
+  ldd   r17, Z+SYNHAND_J_CAP_Q16+3
+  cp    r26, r16
+  cpc   r27, r17
+  brge  2f
+  std   Z+SYNHAND_J_CAP_Q16, ZR
+  std   Z+SYNHAND_J_CAP_Q16+1, ZR
+  std   Z+SYNHAND_J_CAP_Q16+2, r26
+  std   Z+SYNHAND_J_CAP_Q16+3, r27
+2:
+  // cap_q16_ += over · fold_q16_, within [0, pwm_limit · 2^16]
+  ldd   r16, Z+SYNHAND_J_FOLD_Q16
+  ldd   r17, Z+SYNHAND_J_FOLD_Q16+1
+  mul   r22, r16
+  movw  r26, r0
+  mulsu r23, r17
+  movw  r24, r0
+  mul   r22, r17
+  add   r27, r0
+  adc   r24, r1
+  adc   r25, ZR
+  mulsu r23, r16
+  sbc   r25, ZR
+  add   r27, r0
+  adc   r24, r1
+  adc   r25, ZR
+  clr   r1
+  ldd   r0, Z+SYNHAND_J_CAP_Q16
+  add   r26, r0
+  ldd   r0, Z+SYNHAND_J_CAP_Q16+1
+  adc   r27, r0
+  ldd   r0, Z+SYNHAND_J_CAP_Q16+2
+  adc   r24, r0
+  ldd   r0, Z+SYNHAND_J_CAP_Q16+3
+  adc   r25, r0                // |cap| < 2^26, |step| < 2^29: no overflow
+  brmi  .Lcap_zero
+  ldd   r16, Z+SYNHAND_J_PWM_LIMIT
+  ldd   r17, Z+SYNHAND_J_PWM_LIMIT+1
+  cp    r16, r24
+  cpc   r17, r25
+  brlt  .Lcap_max
+  brne  .Lcap_ok
+  mov   r0, r26
+  or    r0, r27
+  breq  .Lcap_ok
+.Lcap_max:
+  movw  r24, r16
+  clr   r26
+  clr   r27
+  rjmp  .Lcap_ok
+.Lcap_zero:
+  clr   r24
+  clr   r25
+  clr   r26
+  clr   r27
+.Lcap_ok:
+  std   Z+SYNHAND_J_CAP_Q16, r26
+  std   Z+SYNHAND_J_CAP_Q16+1, r27
+  std   Z+SYNHAND_J_CAP_Q16+2, r24
+  std   Z+SYNHAND_J_CAP_Q16+3, r25
+  // steady_: bit 1 again once the ceiling is back at the limit (Joint::refresh_steady)
+  ldi   r22, 1
+  ldd   r16, Z+SYNHAND_J_PWM_LIMIT
+  ldd   r17, Z+SYNHAND_J_PWM_LIMIT+1
+  or    r26, r27
+  brne  1f
+  cp    r24, r16
+  cpc   r25, r17
+  brne  1f
+  ldi   r22, 3
+1:
+  std   Z+SYNHAND_J_STEADY, r22
+  movw  r16, r24               // the ceiling, for the output
+  pop   r25
+  pop   r24
+  push  r16
+  push  r17
+  ldi   r22, 0x80
+  or    FLAGS, r22
+  rjmp  .Lfold_done
+
+  // the output within ±ceiling; the loop told what was applied if that changed it
+.Lfold_out:
+  mov   r22, FLAGS
+  andi  r22, 0x7F
+  mov   FLAGS, r22
+  pop   r17
+  pop   r16
+  cp    r16, r18
+  cpc   r17, r19
+  brge  1f
+  movw  r18, r16               // above +ceiling
+  rjmp  2f
+1:
+  clr   r22
+  clr   r23
+  sub   r22, r16
+  sbc   r23, r17
+  cp    r18, r22
+  cpc   r19, r23
+  brlt  7f
+  rjmp  .Lfold_back
+7:
+  movw  r18, r22               // below -ceiling
+2:
+  ldi   r22, SYNHAND_FLAG_CURRENT_LIMITED
+  or    FLAGS, r22
+  movw  r16, r18               // kept across the call
+  movw  r24, r30
+  movw  r22, r18
+  ldd   r20, Z+SYNHAND_J_MODE
+  cpi   r20, SYNHAND_MODE_TORQUE
+  breq  3f
+  subi  r24, lo8(-(SYNHAND_J_POS_PID))
+  sbci  r25, hi8(-(SYNHAND_J_POS_PID))
+  rjmp  5f
+3:
+  ldd   r20, Z+SYNHAND_J_DIR   // the magnitude loop: along the drive, at least 0
+  sbrs  r20, 7
+  rjmp  4f
+  NEG16 r22, r23
+4:
+  sbrs  r23, 7
+  rjmp  6f
+  clr   r22
+  clr   r23
+6:
+  subi  r24, lo8(-(SYNHAND_J_CUR_PID))
+  sbci  r25, hi8(-(SYNHAND_J_CUR_PID))
+5:
+  call  PID_TRACK
+  movw  r18, r16
+  movw  r30, r14
+  rjmp  .Lfold_back
 
 // r16:r17 = clamp(r16:r17, -lim, lim), lim = r18:r19 >= 0; uses r22:r23.
 .Lclamp_sym:

@@ -30,7 +30,7 @@ CHECKS = {
     "frame_check.cpp": (("avr/crc32_avr.cpp", "core/link/cobs.cpp"), 5000),
     "pid_check.cpp": (("core/control/pid.cpp",), 60 * 400),
     "joint_check.cpp": (("core/control/joint.cpp", "core/control/pid.cpp", "core/control/filter.cpp",
-                         "core/control/torque_model.cpp", "avr/joint_update.S"), 17000),
+                         "core/control/torque_model.cpp", "avr/joint_update.S"), 27000),
 }
 
 

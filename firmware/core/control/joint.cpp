@@ -42,7 +42,7 @@ JointConfig joint_config_defaults() {
 Joint::Joint()
     : cap_q16_(static_cast<int32_t>(kPwmPermille) << 16), pos_(0), target_pos_(0),
       target_tau_(0), shaped_tau_(0), tau_current_ma_(0), i_target_ma_(0), i_abs_ma_(0), pwm_(0), cap_ma_(kNoCurrentCap), dir_(0), mode_(JOINT_OFF),
-      flags_(0), primed_(false), hold_pending_(false), transfer_(false), steady_(false), zero_count_(0), pos_per_count_q16_(65536),
+      flags_(0), primed_(false), hold_pending_(false), transfer_(false), steady_(0), zero_count_(0), pos_per_count_q16_(65536),
       count_lim_(32767), zero_frac_(0), pos_min_(-16000), pos_max_(16000), fold_q16_(0), soft_q8_(0), deadband_(0),
       limit_ma_(1600), regulate_ma_(1400), regulate_capped_ma_(1400), pwm_limit_(kPwmPermille), dt_nom_us_(1000), reversed_(false),
       counts_per_lsb_(1.0f) {
@@ -105,10 +105,10 @@ void Joint::configure(const JointConfig& c) {
 }
 
 void Joint::refresh_steady() {
-  bool s = primed_ && !hold_pending_ && filter_.iir_ready() && cap_q16_ == static_cast<int32_t>(pwm_limit_) * 65536L;
+  bool s = primed_ && !hold_pending_ && filter_.iir_ready();
   if (mode_ == JOINT_TORQUE) s = s && !transfer_ && ((dir_ > 0 && shaped_tau_ > 0) || (dir_ < 0 && shaped_tau_ < 0));
   else s = s && mode_ == JOINT_POSITION;
-  steady_ = s;
+  steady_ = !s ? 0 : (cap_q16_ == static_cast<int32_t>(pwm_limit_) * 65536L ? 3 : 1);
 }
 
 void Joint::set_mode(uint8_t mode) {

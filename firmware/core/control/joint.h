@@ -116,8 +116,9 @@ class Joint {
   int16_t measure_position(int32_t count) const;
   int16_t run_torque(uint8_t periods, int16_t regulate_ma);
   // steady_ from the state the usual tick needs (firmware/avr/joint_update.S): measured, no hold
-  // pending, the filter the IIR and primed, the foldback ceiling at the PWM limit, position mode
-  // or the torque loop driving on. Called wherever that state changes.
+  // pending, the filter the IIR and primed, position mode or the torque loop driving on; and
+  // whether the foldback ceiling is at the PWM limit (then, with |I| below its level, the
+  // foldback has nothing to do). Called wherever that state changes; the assembly keeps bit 1.
   void refresh_steady();
 
   friend struct JointLayout;  // firmware/avr/joint_layout.cpp: the fields joint_update.S reads
@@ -141,7 +142,8 @@ class Joint {
   bool primed_;            // a first update has measured the position
   bool hold_pending_;      // position mode entered before any measurement: hold at the first
   bool transfer_;          // the next torque-mode update starts bumplessly
-  bool steady_;            // the state lets the next tick be the usual one (refresh_steady)
+  uint8_t steady_;         // bit 0: the next tick may be the usual one; bit 1: and the foldback
+                           // ceiling is at the PWM limit (refresh_steady)
 
   // fixed-point config
   int32_t zero_count_;         // encoder count at the zero (plus zero_frac_)

@@ -24,7 +24,6 @@ struct JointLayout {
   // Before the tick: what joint_update.S tests on entry.
   static bool usual_before(const Joint& j, const JointInput& in) {
     if (in.dt_us != j.dt_nom_us_ || !j.primed_ || j.hold_pending_) return false;
-    if (j.cap_q16_ != static_cast<int32_t>(j.pwm_limit_) * 65536L) return false;
     if (j.filter_.kind_ != FILTER_IIR || !j.filter_.primed_ || !j.filter_.alpha_q8_) return false;
     if (j.mode_ == JOINT_POSITION) return true;
     if (j.mode_ != JOINT_TORQUE || j.transfer_) return false;
@@ -34,7 +33,12 @@ struct JointLayout {
   static bool usual_after(const Joint& j, const JointInput& in) {
     int16_t regulate = j.regulate_capped_ma_;
     if (in.current_cap_ma < static_cast<uint16_t>(regulate)) regulate = static_cast<int16_t>(in.current_cap_ma);
-    return j.pos_ >= j.pos_min_ && j.pos_ <= j.pos_max_ && regulate > 0 && j.i_abs_ma_ <= regulate;
+    return j.pos_ >= j.pos_min_ && j.pos_ <= j.pos_max_ && regulate > 0;
+  }
+  // ...with the foldback stepping: |I| above its level, or the ceiling below the PWM limit.
+  static bool folding(const Joint& before, const Joint& after) {
+    return after.i_abs_ma_ > after.regulate_capped_ma_ || before.cap_q16_ != static_cast<int32_t>(before.pwm_limit_) * 65536L ||
+           after.cap_q16_ != before.cap_q16_;
   }
   static uint8_t mode(const Joint& j) { return j.mode_; }
 };
@@ -83,7 +87,8 @@ JointConfig random_config(uint16_t k) {
   return c;
 }
 
-uint32_t usual_pos = 0, usual_torque = 0, ticks = 0;
+uint32_t usual_pos = 0, usual_torque = 0, usual_folding = 0, ticks = 0;
+Joint b_before;  // b before the tick
 
 bool run() {
   for (uint16_t k = 0; k < 160; ++k) {
@@ -139,12 +144,14 @@ bool run() {
       if (one_in(300)) in.current_cap_ma = one_in(2) ? synhand::kNoCurrentCap : static_cast<uint16_t>(pick(0, 3000));
 
       const bool before = synhand::JointLayout::usual_before(b, in);
+      memcpy(&b_before, &b, sizeof(Joint));
       const int16_t pa = a.update(in);
       const int16_t pb = b.update_general(in);
       ++ticks;
       if (before && synhand::JointLayout::usual_after(b, in)) {
         if (synhand::JointLayout::mode(b) == synhand::JOINT_POSITION) ++usual_pos;
         else ++usual_torque;
+        if (synhand::JointLayout::folding(b_before, b)) ++usual_folding;
       }
       if (pa != pb || memcmp(&a, &b, sizeof(Joint)) != 0) {
         unsigned at = 0;
@@ -157,9 +164,10 @@ bool run() {
       }
     }
   }
-  fprintf(chip_check::out(), "ticks %lu, usual in position mode %lu, in torque mode %lu\n", static_cast<unsigned long>(ticks),
-          static_cast<unsigned long>(usual_pos), static_cast<unsigned long>(usual_torque));
-  if (usual_pos < 12000 || usual_torque < 5000) {
+  fprintf(chip_check::out(), "ticks %lu, usual in position mode %lu, in torque mode %lu, with the foldback stepping %lu\n",
+          static_cast<unsigned long>(ticks), static_cast<unsigned long>(usual_pos), static_cast<unsigned long>(usual_torque),
+          static_cast<unsigned long>(usual_folding));
+  if (usual_pos < 18000 || usual_torque < 8000 || usual_folding < 9000) {
     fprintf(chip_check::out(), "FAIL too few usual ticks\n");
     return false;
   }
