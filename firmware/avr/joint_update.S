@@ -564,13 +564,91 @@ UPDATE:
   adc   r19, r27
   cp    r18, r22
   cpc   r19, r23
-  brlt  .Lsaturate
+  brlt  .Lsat_lo
   cp    r18, r24
   cpc   r19, r25
-  brge  .Lsaturate
+  brge  .Lsat_hi
   lsl   r17
   adc   r18, r1
   adc   r19, r1
+  rjmp  .Lout
+
+.Lsaturate:                    // Pid::saturate(pd): the clamps at a limit; returns the sum
+  movw  r24, r30
+  movw  r22, r26               // pd in r20..r23
+  call  PID_SATURATE
+  lsl   r23                    // rounded: + 0x8000, >> 16
+  adc   r24, r1
+  adc   r25, r1
+  movw  r18, r24
+  rjmp  .Lout
+  // The sum at a limit with the integrator inside them: Pid::saturate()'s second clamp alone.
+  // The output is the limit; an integrator on that side keeps what brings the sum to it (not
+  // below 0), its fraction cleared. Sum r16..r19, pd r20 r21 r26 r27, out_min r22:r23, out_max
+  // r24:r25.
+.Lsat_hi:
+  cp    r18, r24               // exactly out_max · 2^16: not beyond, nothing changes
+  cpc   r19, r25
+  brne  1f
+  or    r16, r17
+  breq  .Lsat_hi_out
+1:
+  ldd   r16, Z+SYNHAND_P_INTEG
+  ldd   r17, Z+SYNHAND_P_INTEG+1
+  ldd   r18, Z+SYNHAND_P_INTEG+2
+  ldd   r19, Z+SYNHAND_P_INTEG+3
+  tst   r19
+  brmi  .Lsat_hi_out
+  or    r16, r17
+  or    r16, r18
+  or    r16, r19
+  breq  .Lsat_hi_out           // the integrator at 0 stays
+  clr   r16
+  clr   r17
+  movw  r18, r24
+  sub   r16, r20               // out_max · 2^16 - pd, not below 0
+  sbc   r17, r21
+  sbc   r18, r26
+  sbc   r19, r27
+  brpl  .Lsat_store
+  clr   r16
+  clr   r17
+  movw  r18, r16
+  rjmp  .Lsat_store
+.Lsat_hi_out:
+  movw  r18, r24
+  rjmp  .Lout
+.Lsat_lo:
+  ldd   r16, Z+SYNHAND_P_INTEG
+  ldd   r17, Z+SYNHAND_P_INTEG+1
+  ldd   r18, Z+SYNHAND_P_INTEG+2
+  ldd   r19, Z+SYNHAND_P_INTEG+3
+  tst   r19
+  brpl  .Lsat_lo_out           // only a negative integrator moves
+  clr   r16
+  clr   r17
+  movw  r18, r22
+  sub   r16, r20               // out_min · 2^16 - pd, not above 0
+  sbc   r17, r21
+  sbc   r18, r26
+  sbc   r19, r27
+  brmi  1f
+  clr   r16
+  clr   r17
+  movw  r18, r16
+1:
+  movw  r24, r22               // the output: out_min
+.Lsat_store:
+  std   Z+SYNHAND_P_INTEG, r16
+  std   Z+SYNHAND_P_INTEG+1, r17
+  std   Z+SYNHAND_P_INTEG+2, r18
+  std   Z+SYNHAND_P_INTEG+3, r19
+  std   Z+SYNHAND_P_FRAC, ZR
+  movw  r18, r24
+  rjmp  .Lout
+.Lsat_lo_out:
+  movw  r18, r22
+  rjmp  .Lout
 .Lout:
   std   Z+SYNHAND_P_OUT, r18
   std   Z+SYNHAND_P_OUT+1, r19
@@ -622,15 +700,7 @@ UPDATE:
   ret
 
   // ---- the PID's rare paths ----
-.Lsaturate:                    // Pid::saturate(pd): the clamps at a limit; returns the sum
-  movw  r24, r30
-  movw  r22, r26               // pd in r20..r23
-  call  PID_SATURATE
-  lsl   r23                    // rounded: + 0x8000, >> 16
-  adc   r24, r1
-  adc   r25, r1
-  movw  r18, r24
-  rjmp  .Lout
+
 
 .Lno_d:                        // Kd = 0: the measurement kept, D = 0
   std   Z+SYNHAND_P_PREV, r24
