@@ -464,14 +464,12 @@ UPDATE:
   std   Z+SYNHAND_P_PREV+1, r25
   ldi   r18, 1
   std   Z+SYNHAND_P_HAS_PREV, r18
-  lsl   r22                    // x = dm · 16
-  rol   r23
-  lsl   r22
-  rol   r23
-  lsl   r22
-  rol   r23
-  lsl   r22
-  rol   r23
+  swap  r23                    // x = dm · 16: nibbles moved, |dm| <= 2047 keeps it in 16 bits
+  andi  r23, 0xF0
+  swap  r22
+  eor   r23, r22
+  andi  r22, 0xF0
+  eor   r23, r22
   ldd   r18, Z+SYNHAND_P_D_Q4
   ldd   r19, Z+SYNHAND_P_D_Q4+1
   ldd   r20, Z+SYNHAND_P_D_ALPHA
@@ -529,9 +527,6 @@ UPDATE:
   ldd   r18, Z+SYNHAND_P_KI
   ldd   r19, Z+SYNHAND_P_KI+1
   MUL_GAIN SYNHAND_P_KI, r16, r17, r18, r19, r22, r23, r24, r25
-  mov   r12, r25
-  lsl   r12
-  sbc   r12, r12               // the increment's sign byte
   ldd   r0, Z+SYNHAND_P_FRAC
   add   r0, r22
   std   Z+SYNHAND_P_FRAC, r0
@@ -542,7 +537,9 @@ UPDATE:
   adc   r16, r23               // + (inc >> 8) + the fraction's carry
   adc   r17, r24
   adc   r18, r25
-  adc   r19, r12
+  adc   r19, ZR
+  sbrc  r25, 7                 // inc >> 8's sign byte
+  subi  r19, 1
   std   Z+SYNHAND_P_INTEG, r16
   std   Z+SYNHAND_P_INTEG+1, r17
   std   Z+SYNHAND_P_INTEG+2, r18
