@@ -14,12 +14,13 @@
 // the derivative's 17-bit step, its clamp, and Pid::saturate() (called) at an output limit.
 //
 // Why: GCC keeps the rare paths' values in registers across the whole C++ update and saves 18 of
-// them on every call; this saves 7 and never spills (docs/firmware_control.md, "Cost on the ATmega2560").
+// them on every call; this saves 4 and never spills (docs/firmware_control.md, "Cost on the ATmega2560").
 // firmware/test/avr/joint_check.cpp holds it to update_general() bit for bit on random ticks,
 // configurations and inputs, on the chip; joint_layout.h gives it the fields' offsets.
 //
-// Registers: r2 zero (r1 holds products between MULs), r12:r13 the input (then r13 the flags),
-// r14:r15 the joint, Z the joint (or its filter, or the PID of the mode), the rest scratch.
+// Registers: r2 zero (r1 holds products between MULs), r13 the flags (bit 6 torque mode, bit 7 a
+// foldback ceiling on the stack, until the output), X the input, Z the joint (or its filter, or the
+// PID of the mode), the rest scratch.
 #include "avr/joint_layout.h"
 
 #define ZR r2
@@ -75,15 +76,14 @@
   .global UPDATE
   .type UPDATE, @function
   // Ahead of the entry, so that the checks below reach it with a branch.
-.Lbail:                        // not the usual tick: the general update, from unchanged state
-  movw  r24, r14
-  movw  r22, r12
+.Lbail_x4:                     // not the usual tick: the general update, from unchanged state;
+  sbiw  r26, 4                 // X back to the input, Z the joint
+.Lbail:
+  movw  r24, r30
+  movw  r22, r26
   pop   r17
   pop   r16
-  pop   r15
-  pop   r14
   pop   r13
-  pop   r12
   pop   r2
   jmp   UPDATE_GENERAL
 UPDATE:
@@ -105,15 +105,10 @@ UPDATE:
   jmp   UPDATE_GENERAL
 1:
   push  r2
-  push  r12
   push  r13
-  push  r14
-  push  r15
   push  r16
   push  r17
   clr   ZR
-  movw  r14, r24               // the joint
-  movw  r12, r22               // the input
 
   // regulate = min(regulate_capped_ma_, in.current_cap_ma) -> r20:r21, must be > 0
   ld    r18, X+
@@ -125,16 +120,16 @@ UPDATE:
   brsh  1f
   movw  r20, r18
 1:
+  sbiw  r26, SYNHAND_IN_CAP+1  // X: the input
   cp    r20, r1
   cpc   r21, r1
   breq  .Lbail
 
   // ---- position: (count - zero_count_) saturated to ±count_lim_, · pos_per_count_q16_ ----
-  movw  r26, r12
   ld    r22, X+
   ld    r23, X+
   ld    r24, X+
-  ld    r25, X
+  ld    r25, X+                // X: in.current_adc
   ldd   r0, Z+SYNHAND_J_ZERO_COUNT
   sub   r22, r0
   ldd   r0, Z+SYNHAND_J_ZERO_COUNT+1
@@ -165,34 +160,35 @@ UPDATE:
   ldd   r18, Z+SYNHAND_J_POS_PER_COUNT
   ldd   r19, Z+SYNHAND_J_POS_PER_COUNT+1
   ldd   r24, Z+SYNHAND_J_POS_PER_COUNT+2
-  ldd   r25, Z+SYNHAND_J_POS_PER_COUNT+3
-  // bytes 1..3 of the product's low 32 bits (byte 0 takes no sum, so it carries nothing)
+  // bytes 1..3 of the product's low 32 bits (byte 0 takes no sum, so it carries nothing) in
+  // r25, r16, r17
   mul   r22, r18
-  mov   r26, r1
+  mov   r25, r1
   mul   r22, r24
   movw  r16, r0
   mul   r23, r19
   add   r16, r0
   adc   r17, r1
+  mul   r23, r24
+  add   r17, r0
+  ldd   r24, Z+SYNHAND_J_POS_PER_COUNT+3
+  mul   r22, r24
+  add   r17, r0
   mul   r22, r19
-  add   r26, r0
+  add   r25, r0
   adc   r16, r1
   adc   r17, ZR
   mul   r23, r18
-  add   r26, r0
+  add   r25, r0
   adc   r16, r1
   adc   r17, ZR
-  mul   r22, r25
-  add   r17, r0
-  mul   r23, r24
-  add   r17, r0
   clr   r1
   sbrs  r23, 7
   rjmp  1f
   sub   r16, r18               // a negative count: the unsigned product less ppc·2^16
   sbc   r17, r19
 1:
-  lsl   r26                    // + 0x8000: rounded to the nearest 1e-4 rad
+  lsl   r25                    // + 0x8000: rounded to the nearest 1e-4 rad
   adc   r16, r1
   adc   r17, r1
   ldd   r0, Z+SYNHAND_J_ZERO_FRAC
@@ -215,7 +211,7 @@ UPDATE:
   rjmp  .Lfilter
 
 .Lbail_near:
-  rjmp  .Lbail
+  rjmp  .Lbail_x4
 
 .Ldc_wide:                     // beyond 16 bits: the limit of its sign
   tst   r25
@@ -248,8 +244,6 @@ UPDATE:
   subi  r30, lo8(-(SYNHAND_J_FILTER))
   sbci  r31, hi8(-(SYNHAND_J_FILTER))
   ldd   r22, Z+SYNHAND_F_ALPHA
-  movw  r26, r12
-  adiw  r26, SYNHAND_IN_ADC
   ld    r18, X+
   ld    r19, X
   cpi   r18, 0
@@ -265,10 +259,10 @@ UPDATE:
   mul   r18, r23
   mov   r18, r0
   add   r19, r1
-  ldd   r26, Z+SYNHAND_F_Y
-  ldd   r27, Z+SYNHAND_F_Y+1
-  sub   r18, r26
-  sbc   r19, r27
+  ldd   r16, Z+SYNHAND_F_Y
+  ldd   r17, Z+SYNHAND_F_Y+1
+  sub   r18, r16
+  sbc   r19, r17
   brlo  .Lfall
   ldd   r0, Z+SYNHAND_F_ROUND_UP
   add   r18, r0
@@ -278,8 +272,8 @@ UPDATE:
   mul   r19, r22
   add   r23, r0
   adc   r1, ZR
-  add   r26, r23
-  adc   r27, r1
+  add   r16, r23
+  adc   r17, r1
   rjmp  .Lfilter_done
 .Lfall:
   NEG16 r18, r19               // y - x
@@ -291,35 +285,36 @@ UPDATE:
   mul   r19, r22
   add   r23, r0
   adc   r1, ZR
-  sub   r26, r23
-  sbc   r27, r1
+  sub   r16, r23
+  sbc   r17, r1
 .Lfilter_done:
   // |I| = (y · 10000 + 2^15) >> 16 (mA; 10000 = 0x2710), bytes 1..3 of the product
-  ldi   r23, 0x27
-  mul   r27, r23
+  ldi   r22, 0x27
+  mul   r17, r22
   movw  r18, r0
-  mul   r26, r23
-  mov   r16, r0
+  mul   r16, r22
+  mov   r23, r0
   add   r18, r1
   adc   r19, ZR
-  ldi   r23, 0x10
-  mul   r27, r23
-  add   r16, r0
+  ldi   r22, 0x10
+  mul   r17, r22
+  add   r23, r0
   adc   r18, r1
   adc   r19, ZR
-  mul   r26, r23
-  add   r16, r1
+  mul   r16, r22
+  add   r23, r1
   adc   r18, ZR
   adc   r19, ZR
   clr   r1
-  lsl   r16
+  lsl   r23
   adc   r18, r1
   adc   r19, r1
 
   // ---- the usual tick: store the measurements ----
-  std   Z+SYNHAND_F_Y, r26
-  std   Z+SYNHAND_F_Y+1, r27
-  movw  r30, r14
+  std   Z+SYNHAND_F_Y, r16
+  std   Z+SYNHAND_F_Y+1, r17
+  subi  r30, lo8(SYNHAND_J_FILTER)
+  sbci  r31, hi8(SYNHAND_J_FILTER)
   std   Z+SYNHAND_J_POS, r24
   std   Z+SYNHAND_J_POS+1, r25
   std   Z+SYNHAND_J_I_ABS, r18
@@ -385,6 +380,8 @@ UPDATE:
   ldi   r22, SYNHAND_FLAG_TORQUE_SHAPED
   or    FLAGS, r22
 1:
+  set                          // torque mode: in bit 6 of the flags until the output (T is the
+  bld   FLAGS, 6               // PID's own)
   ldd   r16, Z+SYNHAND_J_TAU_CURRENT
   ldd   r17, Z+SYNHAND_J_TAU_CURRENT+1
   cp    r20, r16
@@ -573,7 +570,11 @@ UPDATE:
 .Lsaturate:                    // Pid::saturate(pd): the clamps at a limit; returns the sum
   movw  r24, r30
   movw  r22, r26               // pd in r20..r23
+  push  r30
+  push  r31
   call  PID_SATURATE
+  pop   r31
+  pop   r30
   lsl   r23                    // rounded: + 0x8000, >> 16
   adc   r24, r1
   adc   r25, r1
@@ -650,16 +651,12 @@ UPDATE:
   std   Z+SYNHAND_P_OUT, r18
   std   Z+SYNHAND_P_OUT+1, r19
 
-  // ---- the joint's output ----
-  movw  r30, r14
-  ldd   r22, Z+SYNHAND_J_MODE
-  cpi   r22, SYNHAND_MODE_TORQUE
-  brne  1f
-  ldd   r22, Z+SYNHAND_J_DIR
-  sbrs  r22, 7
-  rjmp  1f
-  NEG16 r18, r19               // the magnitude in the drive's direction
-1:
+  // ---- the joint's output (Z back to the joint) ----
+  sbrc  FLAGS, 6
+  rjmp  .Lout_torque
+  subi  r30, lo8(SYNHAND_J_POS_PID)
+  sbci  r31, hi8(SYNHAND_J_POS_PID)
+.Lout_joint:
   sbrc  FLAGS, 7               // the foldback stepped: its ceiling on the stack
   rjmp  .Lfold_out
 .Lfold_back:
@@ -689,12 +686,20 @@ UPDATE:
   movw  r24, r18
   pop   r17
   pop   r16
-  pop   r15
-  pop   r14
   pop   r13
-  pop   r12
   pop   r2
   ret
+
+.Lout_torque:
+  subi  r30, lo8(SYNHAND_J_CUR_PID)
+  sbci  r31, hi8(SYNHAND_J_CUR_PID)
+  clt
+  bld   FLAGS, 6
+  ldd   r22, Z+SYNHAND_J_DIR
+  sbrs  r22, 7
+  rjmp  .Lout_joint
+  NEG16 r18, r19               // the magnitude in the drive's direction
+  rjmp  .Lout_joint
 
   // ---- the PID's rare paths ----
 
@@ -935,9 +940,12 @@ UPDATE:
   subi  r24, lo8(-(SYNHAND_J_CUR_PID))
   sbci  r25, hi8(-(SYNHAND_J_CUR_PID))
 5:
+  push  r30
+  push  r31
   call  PID_TRACK
+  pop   r31
+  pop   r30
   movw  r18, r16
-  movw  r30, r14
   rjmp  .Lfold_back
 
 // r16:r17 = clamp(r16:r17, -lim, lim), lim = r18:r19 >= 0; uses r22:r23.
