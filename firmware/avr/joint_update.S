@@ -4,14 +4,16 @@
 // natively update() is just that. Here update() does the usual tick itself and jumps to
 // update_general() for any other, before it has stored anything. The usual tick:
 //   - one period since the last (in.dt_us == the nominal period), the joint measured before and
-//     no hold pending, the foldback ceiling at the PWM limit;
-//   - the current filter the IIR, primed and filtering (alpha < 1);
-//   - position mode, or torque mode driving on in the direction it already drives;
-//   - the position within its limits, |I| within its regulated level (> 0).
-// Then the soft stop and the foldback have nothing to do, no over-current flag can be raised, and
-// the loop's output lies within the ceiling, so nothing needs tracking. The PID step is
+//     no hold pending, the current filter the IIR, primed and filtering (alpha < 1): steady_
+//     bit 0, kept by Joint::refresh_steady();
+//   - position mode, or torque mode driving on in the direction it already drives (steady_ too);
+//   - the position within its limits (no soft stop), a regulated level above 0.
+// Its foldback steps (and raises the over-current flag) as update_general()'s does, and only
+// while |I| is above its level or the ceiling below the PWM limit (steady_ bit 1 clear); an
+// output the ceiling lowers is tracked (Pid::track(), called). The PID step is
 // Pid::update_periods(sp, meas, 1) with all of its paths: the error beyond its overflow bounds,
-// the derivative's 17-bit step, its clamp, and Pid::saturate() (called) at an output limit.
+// the derivative's 17-bit step and its clamp, the output at a limit (Pid::saturate(), called,
+// only for an integrator beyond the limits).
 //
 // Why: GCC keeps the rare paths' values in registers across the whole C++ update and saves 18 of
 // them on every call; this saves 4 and never spills (docs/firmware_control.md, "Cost on the ATmega2560").
@@ -431,11 +433,9 @@ UPDATE:
   brne  1f
   rjmp  .Lno_d
 1:
-  clr   r22
-  clr   r23
   ldd   r0, Z+SYNHAND_P_HAS_PREV
   tst   r0
-  breq  .Ldm_done
+  breq  .Ldm_first
   movw  r22, r24
   ldd   r0, Z+SYNHAND_P_PREV
   sub   r22, r0
@@ -444,23 +444,27 @@ UPDATE:
   brvc  1f
   rjmp  .Ldm_sat
 1:
-  cpi   r22, lo8(2048)
-  ldi   r18, hi8(2048)
-  cpc   r23, r18
-  brlt  1f
-  rjmp  .Ldm_hi
-1:
-  cpi   r22, lo8(-2047)
-  ldi   r18, hi8(-2047)
-  cpc   r23, r18
-  brge  1f
+  mov   r18, r23               // within ±2047: the high byte + 8 within 0..15, and not -2048
+  subi  r18, 0xF8
+  cpi   r18, 16
+  brsh  .Ldm_out
+  cpse  r18, ZR
+  rjmp  .Ldm_done
+  tst   r22
+  brne  .Ldm_done
   rjmp  .Ldm_lo
-1:
+.Ldm_out:
+  sbrc  r23, 7
+  rjmp  .Ldm_lo
+  rjmp  .Ldm_hi
+.Ldm_first:                    // no measurement before: no change, and one from now on
+  clr   r22
+  clr   r23
+  ldi   r18, 1
+  std   Z+SYNHAND_P_HAS_PREV, r18
 .Ldm_done:
   std   Z+SYNHAND_P_PREV, r24
   std   Z+SYNHAND_P_PREV+1, r25
-  ldi   r18, 1
-  std   Z+SYNHAND_P_HAS_PREV, r18
   swap  r23                    // x = dm · 16: nibbles moved, |dm| <= 2047 keeps it in 16 bits
   andi  r23, 0xF0
   swap  r22

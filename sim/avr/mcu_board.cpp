@@ -601,7 +601,11 @@ void McuBoard::on_gpior0(avr_t* avr, uint16_t addr, uint8_t v, void* p) {
 
 void McuBoard::on_interrupt_running(avr_irq_t*, uint32_t vector, void* p) {
   McuBoard* self = static_cast<McuBoard*>(p);
-  self->markers_.interrupt(vector != 0, self->avr_->cycle);
+  // simavr reports the reti (vector 0) from inside it, before it adds the reti's own cycles
+  // (1 + 1 + the PC's bytes: 5 on the ATmega2560): those are the ISR's too, not the code's it
+  // returns to.
+  const uint64_t reti = vector == 0 ? 2u + self->avr_->address_size : 0u;
+  self->markers_.interrupt(vector != 0, self->avr_->cycle + reti);
 }
 
 // ---------------------------------------------------------------- EEPROM

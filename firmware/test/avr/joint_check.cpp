@@ -164,6 +164,33 @@ bool run() {
       }
     }
   }
+  // The derivative's change at and around its clamp (±2047 LSB a tick), exactly: one count is one
+  // LSB at 10000 counts/rad.
+  {
+    Joint a, b;
+    JointConfig c = synhand::joint_config_defaults();
+    c.counts_per_rad = 10000.0f;
+    a.configure(c);
+    b.configure(c);
+    a.set_mode(synhand::JOINT_POSITION);
+    b.set_mode(synhand::JOINT_POSITION);
+    static const int16_t kSteps[] = {-2048, 2048, -2047, 2047, -2049, 2049, -1793, -1792, 1791, 1792, -2048, -2048, 4000, -4000, 0, 1};
+    JointInput in;
+    in.encoder_count = 0;
+    in.current_adc = 20;
+    in.dt_us = c.dt_nominal_us;
+    in.current_cap_ma = synhand::kNoCurrentCap;
+    for (uint16_t i = 0; i < 3 * sizeof(kSteps) / sizeof(kSteps[0]); ++i) {
+      in.encoder_count += kSteps[i % (sizeof(kSteps) / sizeof(kSteps[0]))];
+      const int16_t pa = a.update(in);
+      const int16_t pb = b.update_general(in);
+      ++ticks;
+      if (pa != pb || memcmp(&a, &b, sizeof(Joint)) != 0) {
+        fprintf(chip_check::out(), "FAIL derivative clamp step %u: pwm %d want %d\n", i, pa, pb);
+        return false;
+      }
+    }
+  }
   fprintf(chip_check::out(), "ticks %lu, usual in position mode %lu, in torque mode %lu, with the foldback stepping %lu\n",
           static_cast<unsigned long>(ticks), static_cast<unsigned long>(usual_pos), static_cast<unsigned long>(usual_torque),
           static_cast<unsigned long>(usual_folding));
