@@ -10,7 +10,7 @@
 //   - the position within its limits (no soft stop), a regulated level above 0.
 // Its foldback steps (and raises the over-current flag) as update_general()'s does, and only
 // while |I| is above its level or the ceiling below the PWM limit (steady_ bit 1 clear); an
-// output the ceiling lowers is tracked (Pid::track(), called). The PID step is
+// output the ceiling lowers is tracked (Pid::track()'s lines). The PID step is
 // Pid::update_periods(sp, meas, 1) with all of its paths: the error beyond its overflow bounds,
 // the derivative's 17-bit step and its clamp, the output at a limit (Pid::saturate(), called,
 // only for an integrator beyond the limits).
@@ -31,7 +31,6 @@
 #define UPDATE _ZN7synhand5Joint6updateERKNS_10JointInputE
 #define UPDATE_GENERAL _ZN7synhand5Joint14update_generalERKNS_10JointInputE
 #define PID_SATURATE _ZN7synhand3Pid8saturateEl
-#define PID_TRACK _ZN7synhand3Pid5trackEi
 
 // p = x · m for a signed x (xl:xh) and the unsigned mantissa m (ml:mh), all four bytes (p0..p3,
 // pairs p0:p1 and p2:p3 even); then · 256^k, k the Gain16's byte at Z+g+2. Operands in r16..r23.
@@ -793,8 +792,6 @@ UPDATE:
   // ---- the foldback (Joint::update_general's): the PWM ceiling integrates (regulate - |I|) ----
   // In: regulate r20:r21, |I| r18:r19, the position r24:r25 (all kept), Z the joint.
 .Lfold:
-  push  r24
-  push  r25
   movw  r22, r20
   sub   r22, r18               // over = regulate - |I|, both within 0..10000
   sbc   r23, r19
@@ -849,49 +846,37 @@ UPDATE:
   adc   r24, r0
   ldd   r0, Z+SYNHAND_J_CAP_Q16+3
   adc   r25, r0                // |cap| < 2^26, |step| < 2^29: no overflow
-  brmi  .Lcap_zero
+  // steady_ bit 1 (Joint::refresh_steady) set again exactly when the ceiling is at the limit
+  ldi   r22, 1                 // (ldi and ldd keep the flags)
   ldd   r16, Z+SYNHAND_J_PWM_LIMIT
   ldd   r17, Z+SYNHAND_J_PWM_LIMIT+1
-  cp    r16, r24
-  cpc   r17, r25
-  brlt  .Lcap_max
-  brne  .Lcap_ok
-  mov   r0, r26
-  or    r0, r27
-  breq  .Lcap_ok
-.Lcap_max:
+  brmi  .Lcap_zero
+  cp    r24, r16
+  cpc   r25, r17
+  brlt  .Lcap_ok               // below the limit's integer part
+.Lcap_max:                     // at or beyond it: the limit
   movw  r24, r16
   clr   r26
   clr   r27
+  ldi   r22, 3
   rjmp  .Lcap_ok
 .Lcap_zero:
   clr   r24
   clr   r25
   clr   r26
   clr   r27
+  or    r16, r17               // 0 is the limit too when the PWM limit is 0
+  brne  .Lcap_ok
+  ldi   r22, 3
 .Lcap_ok:
   std   Z+SYNHAND_J_CAP_Q16, r26
   std   Z+SYNHAND_J_CAP_Q16+1, r27
   std   Z+SYNHAND_J_CAP_Q16+2, r24
   std   Z+SYNHAND_J_CAP_Q16+3, r25
-  // steady_: bit 1 again once the ceiling is back at the limit (Joint::refresh_steady)
-  ldi   r22, 1
-  ldd   r16, Z+SYNHAND_J_PWM_LIMIT
-  ldd   r17, Z+SYNHAND_J_PWM_LIMIT+1
-  or    r26, r27
-  brne  1f
-  cp    r24, r16
-  cpc   r25, r17
-  brne  1f
-  ldi   r22, 3
-1:
   std   Z+SYNHAND_J_STEADY, r22
-  movw  r16, r24               // the ceiling, for the output
-  pop   r25
-  pop   r24
-  push  r16
-  push  r17
-  ldi   r22, 0x80
+  ldd   r24, Z+SYNHAND_J_POS   // the position again (stored above)
+  ldd   r25, Z+SYNHAND_J_POS+1
+  ldi   r22, 0x80              // the output clamps to the ceiling (read back there)
   or    FLAGS, r22
   rjmp  .Lfold_done
 
@@ -900,8 +885,8 @@ UPDATE:
   mov   r22, FLAGS
   andi  r22, 0x7F
   mov   FLAGS, r22
-  pop   r17
-  pop   r16
+  ldd   r16, Z+SYNHAND_J_CAP_Q16+2
+  ldd   r17, Z+SYNHAND_J_CAP_Q16+3
   cp    r16, r18
   cpc   r17, r19
   brge  1f
@@ -921,14 +906,16 @@ UPDATE:
 2:
   ldi   r22, SYNHAND_FLAG_CURRENT_LIMITED
   or    FLAGS, r22
-  movw  r16, r18               // kept across the call
-  movw  r24, r30
+  movw  r16, r18               // kept across the track
   movw  r22, r18
   ldd   r20, Z+SYNHAND_J_MODE
   cpi   r20, SYNHAND_MODE_TORQUE
   breq  3f
-  subi  r24, lo8(-(SYNHAND_J_POS_PID))
-  sbci  r25, hi8(-(SYNHAND_J_POS_PID))
+  subi  r30, lo8(-(SYNHAND_J_POS_PID))
+  sbci  r31, hi8(-(SYNHAND_J_POS_PID))
+  rcall .Ltrack
+  subi  r30, lo8(SYNHAND_J_POS_PID)
+  sbci  r31, hi8(SYNHAND_J_POS_PID)
   rjmp  5f
 3:
   ldd   r20, Z+SYNHAND_J_DIR   // the magnitude loop: along the drive, at least 0
@@ -941,16 +928,79 @@ UPDATE:
   clr   r22
   clr   r23
 6:
-  subi  r24, lo8(-(SYNHAND_J_CUR_PID))
-  sbci  r25, hi8(-(SYNHAND_J_CUR_PID))
+  subi  r30, lo8(-(SYNHAND_J_CUR_PID))
+  sbci  r31, hi8(-(SYNHAND_J_CUR_PID))
+  rcall .Ltrack
+  subi  r30, lo8(SYNHAND_J_CUR_PID)
+  sbci  r31, hi8(SYNHAND_J_CUR_PID)
 5:
-  push  r30
-  push  r31
-  call  PID_TRACK
-  pop   r31
-  pop   r30
   movw  r18, r16
   rjmp  .Lfold_back
+
+// Pid::track(applied) for the PID at Z, applied in r22:r23: the output a = applied within
+// [out_min, out_max], the integrator a·2^16 - pd within [min(out_min, 0), max(out_max, 0)]·2^16,
+// its fraction 0. Uses r0, r18..r27.
+.Ltrack:
+  ldd   r18, Z+SYNHAND_P_OUT_MIN
+  ldd   r19, Z+SYNHAND_P_OUT_MIN+1
+  ldd   r20, Z+SYNHAND_P_OUT_MAX
+  ldd   r21, Z+SYNHAND_P_OUT_MAX+1
+  cp    r22, r18
+  cpc   r23, r19
+  brge  1f
+  movw  r22, r18
+1:
+  cp    r20, r22
+  cpc   r21, r23
+  brge  2f
+  movw  r22, r20
+2:
+  std   Z+SYNHAND_P_OUT, r22
+  std   Z+SYNHAND_P_OUT+1, r23
+  clr   r24                    // a·2^16 - pd (|a| < 2^12, |pd| < 2^30: no overflow)
+  clr   r25
+  movw  r26, r22
+  ldd   r0, Z+SYNHAND_P_PD
+  sub   r24, r0
+  ldd   r0, Z+SYNHAND_P_PD+1
+  sbc   r25, r0
+  ldd   r0, Z+SYNHAND_P_PD+2
+  sbc   r26, r0
+  ldd   r0, Z+SYNHAND_P_PD+3
+  sbc   r27, r0
+  sbrs  r19, 7                 // min(out_min, 0)
+  clr   r18
+  sbrs  r19, 7
+  clr   r19
+  cp    r24, ZR
+  cpc   r25, ZR
+  cpc   r26, r18
+  cpc   r27, r19
+  brge  3f
+  clr   r24                    // below: the lower bound
+  clr   r25
+  movw  r26, r18
+  rjmp  5f
+3:
+  sbrc  r21, 7                 // max(out_max, 0)
+  clr   r20
+  sbrc  r21, 7
+  clr   r21
+  cp    ZR, r24
+  cpc   ZR, r25
+  cpc   r20, r26
+  cpc   r21, r27
+  brge  5f
+  clr   r24                    // above: the upper bound
+  clr   r25
+  movw  r26, r20
+5:
+  std   Z+SYNHAND_P_INTEG, r24
+  std   Z+SYNHAND_P_INTEG+1, r25
+  std   Z+SYNHAND_P_INTEG+2, r26
+  std   Z+SYNHAND_P_INTEG+3, r27
+  std   Z+SYNHAND_P_FRAC, ZR
+  ret
 
 // r16:r17 = clamp(r16:r17, -lim, lim), lim = r18:r19 >= 0; uses r22:r23.
 .Lclamp_sym:
