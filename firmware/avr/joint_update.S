@@ -66,6 +66,18 @@
 3:
 .endm
 
+// b0..b3 -= the 32-bit field at Z+off (through r0)
+.macro SUB32_Z off, b0, b1, b2, b3
+  ldd   r0, Z+\off
+  sub   \b0, r0
+  ldd   r0, Z+\off+1
+  sbc   \b1, r0
+  ldd   r0, Z+\off+2
+  sbc   \b2, r0
+  ldd   r0, Z+\off+3
+  sbc   \b3, r0
+.endm
+
 // r = -r for a 16-bit r (rh in r16..r31)
 .macro NEG16 rl, rh
   com   \rh
@@ -131,14 +143,7 @@ UPDATE:
   ld    r23, X+
   ld    r24, X+
   ld    r25, X+                // X: in.current_adc
-  ldd   r0, Z+SYNHAND_J_ZERO_COUNT
-  sub   r22, r0
-  ldd   r0, Z+SYNHAND_J_ZERO_COUNT+1
-  sbc   r23, r0
-  ldd   r0, Z+SYNHAND_J_ZERO_COUNT+2
-  sbc   r24, r0
-  ldd   r0, Z+SYNHAND_J_ZERO_COUNT+3
-  sbc   r25, r0
+  SUB32_Z SYNHAND_J_ZERO_COUNT, r22, r23, r24, r25
   ldd   r18, Z+SYNHAND_J_COUNT_LIM
   ldd   r19, Z+SYNHAND_J_COUNT_LIM+1
   mov   r0, r23
@@ -960,14 +965,7 @@ UPDATE:
   clr   r24                    // a·2^16 - pd (|a| < 2^12, |pd| < 2^30: no overflow)
   clr   r25
   movw  r26, r22
-  ldd   r0, Z+SYNHAND_P_PD
-  sub   r24, r0
-  ldd   r0, Z+SYNHAND_P_PD+1
-  sbc   r25, r0
-  ldd   r0, Z+SYNHAND_P_PD+2
-  sbc   r26, r0
-  ldd   r0, Z+SYNHAND_P_PD+3
-  sbc   r27, r0
+  SUB32_Z SYNHAND_P_PD, r24, r25, r26, r27
   sbrs  r19, 7                 // min(out_min, 0)
   clr   r18
   sbrs  r19, 7
