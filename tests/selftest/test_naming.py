@@ -121,3 +121,14 @@ def test_a_safe_state_that_outlasts_the_first_clear_is_cleared_again_or_named():
     b = LateToClear(takes_after=99)
     found, _ = faults_at_start(b)
     assert [(f.check, f.status) for f in found if f.status == "unsafe"] == [("board.state", "unsafe")]
+
+
+def test_a_short_push_that_reads_little_current_is_no_dead_sense_once_the_other_read_one(tester):
+    j = load_hand().joint("thumb_abd")
+    quick = Drive("thumb_abd", -1, 0.017, 0.23, stop_reason="moved", moved_rad=0.023, max_current_a=0.046, max_pwm=152)
+    f = tester.judge(j, quick)
+    assert (f.check, f.status) == ("joint.current_sense", "unsafe") and "46 mA" in f.message
+    assert tester.judge(j, quick, sensed_a=0.17).status == "pass"
+    # A sense that read nothing in either push is dead, the most of both named.
+    f = tester.judge(j, quick, sensed_a=0.01)
+    assert (f.check, f.status) == ("joint.current_sense", "unsafe")

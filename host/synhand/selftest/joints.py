@@ -14,6 +14,7 @@ says it cannot move (see Drive.stop_reason). What the motor did then tells the f
   a standstill PWM
   no counts and no current               nothing is driven: motor leads, VIN, EN (or sense and encoder both dead)
   moved, but the current sense read 0    the current sense is dead: over-current and I²t protection are blind
+  (in this push and the one before)      (a short push can move a free joint before its filtered current rises)
 
 The standstill PWM for a current I is I / I_stall of full drive (a stalled DC motor is its
 winding resistance), I_stall from eq 5.5 at the gearmotor's stall torque; a turning motor needs
@@ -329,18 +330,20 @@ class JointTester:
                             f"too little range to move {size:.3f} rad each way (at {q0:+.3f} rad)",
                             "move the finger towards the middle of its range by hand, then rerun", base)]
         out = []
+        sensed = 0.0  # the most current read in the pushes so far
         for sign, target in ((first, out_target), (-first, size)):
             stall0 = self.board.counters.host_stall_max_s
             d = self.drive(j, sign, target)
-            f = self.judge(j, d)
+            f = self.judge(j, d, sensed)
             f.measured = {**base, **d.measured()}
             if f.check == "link.timeout" and self._link_back():
                 # The board did its part (it held); the host or the cable did not. Said, and pushed
                 # once more: a second timeout is named unsafe.
                 out.append(self._link_timeout_warning(f, stall0))
                 d = self.drive(j, sign, target)
-                f = self.judge(j, d)
+                f = self.judge(j, d, sensed)
                 f.measured = {**base, **d.measured()}
+            sensed = max(sensed, d.max_current_a)
             out.append(f)
             if f.status == "unsafe":
                 break
@@ -367,7 +370,11 @@ class JointTester:
                        f"{f.message}{late}; cleared, and pushed again", f.hint,
                        {**f.measured, "host_stall_max_s": round(stall, 3)})
 
-    def judge(self, j, d: Drive) -> Finding:
+    def judge(self, j, d: Drive, sensed_a: float = 0.0) -> Finding:
+        """The finding of one push. sensed_a: the most current the joint's sense read in its earlier
+        pushes. The sense is the channel's, not the direction's: a push that moves the joint before
+        the filtered current has risen (a free joint, a short way: 60 ms) reads little, and is no
+        sign of a dead sense once another push read a clear current."""
         ch, role, name = j.channel, self.role, j.name
         way = "flexing (+)" if d.sign > 0 else "extending (-)"
         torque = f"{d.tau_nm * 1e3:.1f} mN·m ({d.i_target_a:.2f} A)"
@@ -402,10 +409,10 @@ class JointTester:
                            f"pushed {way} with {torque} for {d.duration_s:.1f} s it moved only {d.moved_rad:+.4f} rad: "
                            "too much friction, or the telemetry stopped", hints.motor_power(role, ch))
         # It moved the right way.
-        if d.max_current_a < self.lim.dead_sense_a:
+        if max(d.max_current_a, sensed_a) < self.lim.dead_sense_a:
             return Finding("joint.current_sense", role, name, "unsafe",
                            f"moved {way} with PWM up to {d.max_pwm:.0f}‰ while the current sense read "
-                           f"{d.max_current_a * 1e3:.0f} mA: the current sense is dead (over-current and I²t "
+                           f"{max(d.max_current_a, sensed_a) * 1e3:.0f} mA: the current sense is dead (over-current and I²t "
                            "protection are blind)", hints.current_sense(role, ch))
         if d.speed_ratio > self.lim.speed_factor:
             return Finding("joint.counts_per_rad", role, name, "unsafe",
