@@ -12,6 +12,7 @@ struct JointLayout {
 #define SYNHAND_AT(type, field, off) static_assert(offsetof(type, field) == (off), #type "::" #field " moved: update joint_layout.h")
   SYNHAND_AT(JointInput, encoder_count, SYNHAND_IN_ENCODER);
   SYNHAND_AT(JointInput, current_adc, SYNHAND_IN_ADC);
+  static_assert(SYNHAND_IN_ADC == SYNHAND_IN_ENCODER + 4, "joint_update.S reads the count, then the ADC reading");
   SYNHAND_AT(JointInput, dt_us, SYNHAND_IN_DT);
   SYNHAND_AT(JointInput, current_cap_ma, SYNHAND_IN_CAP);
 
@@ -27,9 +28,6 @@ struct JointLayout {
   SYNHAND_AT(Joint, dir_, SYNHAND_J_DIR);
   SYNHAND_AT(Joint, mode_, SYNHAND_J_MODE);
   SYNHAND_AT(Joint, flags_, SYNHAND_J_FLAGS);
-  SYNHAND_AT(Joint, primed_, SYNHAND_J_PRIMED);
-  SYNHAND_AT(Joint, hold_pending_, SYNHAND_J_HOLD_PENDING);
-  SYNHAND_AT(Joint, transfer_, SYNHAND_J_TRANSFER);
   SYNHAND_AT(Joint, steady_, SYNHAND_J_STEADY);
   SYNHAND_AT(Joint, zero_count_, SYNHAND_J_ZERO_COUNT);
   SYNHAND_AT(Joint, pos_per_count_q16_, SYNHAND_J_POS_PER_COUNT);
@@ -76,14 +74,11 @@ struct JointLayout {
   SYNHAND_AT(CurrentFilter, round_up_, SYNHAND_F_ROUND_UP);
   SYNHAND_AT(CurrentFilter, round_dn_, SYNHAND_F_ROUND_DN);
   SYNHAND_AT(CurrentFilter, alpha_q8_, SYNHAND_F_ALPHA);
-  SYNHAND_AT(CurrentFilter, kind_, SYNHAND_F_KIND);
-  SYNHAND_AT(CurrentFilter, primed_, SYNHAND_F_PRIMED);
 #undef SYNHAND_AT
 
   static_assert(JOINT_FLAG_AT_LIMIT < 0x80 && JOINT_FLAG_PWM_SATURATED < 0x80, "bit 7 of the flags is joint_update.S's own mark");
   static_assert(sizeof(int16_t) == 2 && sizeof(int32_t) == 4 && sizeof(bool) == 1, "the AVR's sizes");
-  static_assert(JOINT_POSITION == SYNHAND_MODE_POSITION && JOINT_TORQUE == SYNHAND_MODE_TORQUE, "modes");
-  static_assert(FILTER_IIR == SYNHAND_FILTER_IIR, "filter kinds");
+  static_assert(JOINT_TORQUE == SYNHAND_MODE_TORQUE, "modes");
   static_assert(JOINT_FLAG_CURRENT_LIMITED == SYNHAND_FLAG_CURRENT_LIMITED && JOINT_FLAG_OVERCURRENT == SYNHAND_FLAG_OVERCURRENT && JOINT_FLAG_TORQUE_SHAPED == SYNHAND_FLAG_TORQUE_SHAPED &&
                     JOINT_FLAG_PWM_SATURATED == SYNHAND_FLAG_PWM_SATURATED,
                 "flags");

@@ -4,7 +4,7 @@
 // change of the classes that moves a field stops the build instead of the joint.
 #pragma once
 
-// JointInput
+// JointInput (joint_update.S reads the encoder count and the ADC reading in a row)
 #define SYNHAND_IN_ENCODER 0
 #define SYNHAND_IN_ADC 4
 #define SYNHAND_IN_DT 6
@@ -23,9 +23,6 @@
 #define SYNHAND_J_DIR 22
 #define SYNHAND_J_MODE 23
 #define SYNHAND_J_FLAGS 24
-#define SYNHAND_J_PRIMED 25
-#define SYNHAND_J_HOLD_PENDING 26
-#define SYNHAND_J_TRANSFER 27
 #define SYNHAND_J_STEADY 28
 #define SYNHAND_J_ZERO_COUNT 29
 #define SYNHAND_J_POS_PER_COUNT 33
@@ -71,13 +68,9 @@
 #define SYNHAND_F_ROUND_UP 6
 #define SYNHAND_F_ROUND_DN 7
 #define SYNHAND_F_ALPHA 11
-#define SYNHAND_F_KIND 12
-#define SYNHAND_F_PRIMED 13
 
 // enum values
-#define SYNHAND_MODE_POSITION 1
 #define SYNHAND_MODE_TORQUE 2
-#define SYNHAND_FILTER_IIR 1
 #define SYNHAND_FLAG_CURRENT_LIMITED 0x02
 #define SYNHAND_FLAG_OVERCURRENT 0x04
 #define SYNHAND_FLAG_TORQUE_SHAPED 0x08

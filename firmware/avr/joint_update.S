@@ -90,7 +90,7 @@
   .type UPDATE, @function
   // Ahead of the entry, so that the checks below reach it with a branch.
 .Lbail_x4:                     // not the usual tick: the general update, from unchanged state;
-  sbiw  r26, 4                 // X back to the input, Z the joint
+  sbiw  r26, SYNHAND_IN_ADC    // X (at in.current_adc) back to the input, Z the joint
 .Lbail:
   movw  r24, r30
   movw  r22, r26
@@ -133,16 +133,16 @@ UPDATE:
   brsh  1f
   movw  r20, r18
 1:
-  sbiw  r26, SYNHAND_IN_CAP+1  // X: the input
+  sbiw  r26, SYNHAND_IN_CAP + 1 - SYNHAND_IN_ENCODER  // X: in.encoder_count
   cp    r20, r1
   cpc   r21, r1
   breq  .Lbail
 
   // ---- position: (count - zero_count_) saturated to ±count_lim_, · pos_per_count_q16_ ----
-  ld    r22, X+
+  ld    r22, X+                // X: in.encoder_count (SYNHAND_IN_ENCODER = 0)
   ld    r23, X+
   ld    r24, X+
-  ld    r25, X+                // X: in.current_adc
+  ld    r25, X+                // X: in.current_adc (SYNHAND_IN_ADC, next)
   SUB32_Z SYNHAND_J_ZERO_COUNT, r22, r23, r24, r25
   ldd   r18, Z+SYNHAND_J_COUNT_LIM
   ldd   r19, Z+SYNHAND_J_COUNT_LIM+1
