@@ -35,7 +35,9 @@ def test_a_healthy_hand_passes(hand_on, sim_url, board_sim, request, tmp_path):
     assert {f.measured["direction"] for f in moves} == {"+", "-"}
     big = [f.line() for f in moves if not 0 < f.measured["moved_after_coast_rad"] < 0.2]
     assert not big, big                                                           # small moves
-    flat = [f.line() for f in moves if f.measured["max_current_a"] <= 0.05]
+    # The sense rose on every joint (in its two pushes: a short one can end before the filtered
+    # current has risen, joints.py's judge).
+    flat = [n for n in dc if max(f.measured["max_current_a"] for f in moves if f.subject == n) <= 0.05]
     assert not flat, flat                                                         # the sense rose
     assert sorted(f.subject for f in by_check(report, "joint.at_rest")) == sorted(dc)
     if simulated:
