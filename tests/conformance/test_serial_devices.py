@@ -17,6 +17,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def failures(out: str, most: int = 6000) -> str:
+    """The FAILURES section of a pytest run's output (what failed and why), at most `most` chars."""
+    start = out.find("= FAILURES =")
+    if start < 0:
+        return ""
+    end = out.find("short test summary info", start)
+    return out[start:end if end > 0 else None][:most] + "\n[...]\n"
+
+
 @pytest.fixture
 def ptys(synhand_sim):
     return synhand_sim("--reset-on-open", "--boot-s", "0.2")
@@ -28,7 +37,7 @@ def test_the_board_tests_pass_against_serial_devices_and_report(ptys, tmp_path):
     r = subprocess.run([sys.executable, "-m", "pytest", "tests", "-q", "-p", "no:cacheprovider", "-rs",
                         "--board", f"fingers={ptys['fingers']}", "--board", f"thumb={ptys['thumb']}",
                         "--report", str(report)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=1200)
-    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
+    assert r.returncode == 0, failures(r.stdout) + r.stdout[-1500:] + r.stderr[-2000:]
     assert "deselected" in r.stdout  # only the board tests ran
     d = json.loads(report.read_text())
     assert d["kind"] == "synhand hardware test report" and d["targets"] == ["board"] and d["exit_status"] == 0

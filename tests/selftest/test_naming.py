@@ -132,3 +132,64 @@ def test_a_short_push_that_reads_little_current_is_no_dead_sense_once_the_other_
     # A sense that read nothing in either push is dead, the most of both named.
     f = tester.judge(j, quick, sensed_a=0.01)
     assert (f.check, f.status) == ("joint.current_sense", "unsafe")
+
+
+class PushedBoard:
+    """A board and its telemetry (one frame every 4 ms of board time) scripted around one joint:
+    driven, it moves 1 mrad a frame; the host's drive-off reaches it `late` frames after it is sent."""
+
+    def __init__(self, late):
+        self.info = SimpleNamespace(role="thumb", n_dc=3)
+        self.counters = SimpleNamespace(host_stall_max_s=0.0)
+        self.late, self.sent, self.frames, self.q, self.mode = late, [], [], 0, g.Mode.OFF
+        self.off_at, self.way = None, 0
+
+    def get_config(self, name, index=0):
+        return CONFIG[name]
+
+    def faults(self):
+        return {"latched": 0, "active": 0, "state": g.BoardState.RUNNING}
+
+    def command(self, name, **kw):
+        self.sent.append((name, kw))
+        if name == "set_torque" and kw["torque"][0]:
+            self.way = 1 if kw["torque"][0] > 0 else -1
+        if name == "set_mode" and kw["mode"] == g.Mode.TORQUE:
+            self.mode, self.off_at = g.Mode.TORQUE, None
+        elif name == "set_mode":
+            self.off_at = len(self.frames) - 1 + self.late  # the frame after the one that ended it: 1
+
+    # the tap's side: a frame is made when the self-test waits for it
+    def mark(self):
+        return len(self.frames)
+
+    def next(self, after, timeout):
+        while len(self.frames) <= after:
+            if self.off_at is not None and len(self.frames) >= self.off_at:
+                self.mode = g.Mode.OFF
+            self.q += 10 * self.way if self.mode == g.Mode.TORQUE else 0
+            self.frames.append({"position": [self.q, 0, 0, 0, 0, 0, 0, 0], "current": [200, 0, 0, 0],
+                                "pwm": [300 if self.mode == g.Mode.TORQUE else 0, 0, 0, 0], "modes": int(self.mode),
+                                "state": g.BoardState.RUNNING, "faults": 0, "board_time_us": 4000 * len(self.frames)})
+        return self.frames[after]
+
+    def since(self, mark):
+        return self.frames[mark:]
+
+
+@pytest.mark.parametrize("late, warned", [(1, False), (20, True)])
+def test_a_push_the_host_ends_late_is_measured_on_the_boards_clock_and_said(late, warned):
+    b = PushedBoard(late)
+    t = JointTester(b, load_hand(), b)
+    j = load_hand().joint("thumb_abd")
+    found = t.joint(j)
+    pushes = [f for f in found if f.check == "joint.motion"]
+    assert [f.status for f in pushes] == ["pass", "pass"]
+    # The drive went off `late` frames of 4 ms after the frame that ended the push.
+    assert [f.measured["stop_latency_s"] for f in pushes] == [pytest.approx(0.004 * late)] * 2
+    slow = [f for f in found if f.check == "link.stop_latency"]
+    assert len(slow) == (2 if warned else 0)
+    for f in slow:
+        assert f.status == "warn" and f"{late * 4} ms" in f.message and "USB" in f.hint
+        # The joint went on being driven for the delay: 1 mrad a frame.
+        assert f.measured["moved_after_coast_rad"] - f.measured["moved_rad"] == pytest.approx(late * 1e-3, abs=1.5e-3)

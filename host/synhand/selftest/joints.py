@@ -60,6 +60,7 @@ class JointLimits:
     rest_drift_counts: float = 2.0         # encoder counts with the motor off beyond this: noise on the lines
     speed_factor: float = 1.5              # reported speed above this x the most the motor can turn (PWM, current)
     coast_s: float = 0.15                  # after the push: the joint rolls out before the next step
+    stop_latency_s: float = 0.03           # a push ended later than this after its deciding frame overshoots
     servo_step_rad: float = 0.3
     servo_settle_s: float = 0.4
     room_factor: float = 2.5               # a move needs this x its size between the joint and its limit
@@ -82,14 +83,17 @@ class Drive:
     new_faults: int = 0
     duration_s: float = 0.0
     speed_ratio: float = 0.0       # max reported speed / the most the motor can turn at its PWM and current
+    stop_latency_s: float = 0.0    # board clock from the frame that ended the push to the first with the drive off
     trace: list[dict] = field(default_factory=list)
 
     def measured(self) -> dict:
         return {"direction": "+" if self.sign > 0 else "-", "torque_mnm": round(self.tau_nm * 1e3, 2),
                 "current_target_a": round(self.i_target_a, 3), "stop": self.stop_reason,
                 "moved_rad": round(self.moved_rad, 4), "moved_after_coast_rad": round(self.rolled_rad, 4),
+                "end_rad": round(self.q0_rad + self.sign * self.rolled_rad, 4),
                 "max_current_a": round(self.max_current_a, 3), "max_pwm_permille": round(self.max_pwm),
-                "duration_s": round(self.duration_s, 3), "speed_vs_motor_max": round(self.speed_ratio, 2),
+                "duration_s": round(self.duration_s, 3),
+                "stop_latency_s": round(self.stop_latency_s, 3), "speed_vs_motor_max": round(self.speed_ratio, 2),
                 "new_faults": fault_names(self.new_faults)}
 
 
@@ -216,7 +220,7 @@ class JointTester:
             turning_since = stalled_since = None
             turned_s = 0.0  # the longest stretch so far that the motor turned without a count
             seen = mark
-            board_t0 = None
+            board_t0 = stop_us = None
             now = 0.0       # s on the board's clock since the first frame of the push: a simulator
             while True:     # slower than real time (simavr on a busy machine) gets the same verdicts
                 f = self.tap.next(seen, TELEMETRY_WAIT_S)
@@ -228,6 +232,7 @@ class JointTester:
                     continue  # a frame from before the mode change
                 if board_t0 is None:
                     board_t0 = f["board_time_us"]
+                stop_us = f["board_time_us"]
                 now = ((f["board_time_us"] - board_t0) & 0xFFFFFFFF) / 1e6
                 moved = sign * (self._q(f, ch) - d.q0_rad)
                 i_a, pwm = self._i(f, ch), sign * f["pwm"][ch]
@@ -272,6 +277,10 @@ class JointTester:
         if d.trace:
             d.rolled_rad = sign * (self._q(d.trace[-1], ch) - d.q0_rad)
             d.new_faults |= d.trace[-1]["faults"] & ~faults0
+            off = [x["board_time_us"] for x in d.trace if (x["modes"] >> (2 * ch)) & 3 != g.Mode.TORQUE
+                   and stop_us is not None and 0 < ((x["board_time_us"] - stop_us) & 0xFFFFFFFF) < 0x80000000]
+            if off:
+                d.stop_latency_s = ((off[0] - stop_us) & 0xFFFFFFFF) / 1e6
         d.speed_ratio = self._speed_ratio(j, d)
         return d
 
@@ -345,9 +354,22 @@ class JointTester:
                 f.measured = {**base, **d.measured()}
             sensed = max(sensed, d.max_current_a)
             out.append(f)
+            if f.status == "pass" and d.stop_latency_s > self.lim.stop_latency_s:
+                out.append(self._late_stop_warning(j, d, f.measured))
             if f.status == "unsafe":
                 break
         return out
+
+    def _late_stop_warning(self, j, d: Drive, measured: dict) -> Finding:
+        """A push that the host ended late: the joint kept being driven for the whole delay, so it
+        moved farther than asked. The board is fine; the host (busy, or a slow USB path) is not."""
+        way = "flexing (+)" if d.sign > 0 else "extending (-)"
+        return Finding("link.stop_latency", self.role, j.name, "warn",
+                       f"pushed {way}, the drive went off {d.stop_latency_s * 1e3:.0f} ms (board clock) after the "
+                       f"frame that ended the push at {d.moved_rad:.3f} rad (goal: {self.lim.stop_latency_s * 1e3:.0f} ms), "
+                       f"so it went on to {d.rolled_rad:.3f} rad",
+                       "a busy host (other programs), a USB hub or a long cable; plug the Mega straight into the PC",
+                       measured)
 
     def _link_back(self) -> bool:
         """Clears latched link faults (nothing else) and says whether the board runs again."""

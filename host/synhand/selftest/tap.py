@@ -7,9 +7,10 @@ import threading
 from collections import deque
 
 from synhand.link import Board
+from synhand.protocol import generated as g
 
-POS_LSB_RAD = 1e-4   # protocol position_lsb_rad
-CURRENT_LSB_A = 1e-3  # protocol current_lsb_a
+POS_LSB_RAD = g.CONSTANTS["position_lsb_rad"]
+CURRENT_LSB_A = g.CONSTANTS["current_lsb_a"]
 
 
 class Tap:
