@@ -335,10 +335,34 @@ def test_stop_ends_a_trial_as_interrupted_the_joints_hold_the_recording_is_kept(
     assert _meta(folder)["status"] == "interrupted"
     assert (folder / "joints.csv").stat().st_size > 0 and (folder / "events.csv").is_file()
     _wait_text(page, ".trial-phase", "done: 1 of 1")
+    # The joints hold: each DC joint in position mode at the angle where the stop found it, as
+    # the Diagnosis tab's table shows.
+    from synhand.model.handmodel import load_hand
+
+    dc = [j.name for j in load_hand().joints if j.kind == "dc"]
+    page.get_by_role("tab", name="Diagnosis").click()
+    from playwright.sync_api import TimeoutError as PageTimeout
+
+    try:  # the table refreshes on a timer; what it shows then is the assertion's
+        page.wait_for_function("(n) => [...document.querySelectorAll('.joint-table tbody tr')].filter("
+                               "r => r.cells[2] && r.cells[2].innerText.trim() == 'position').length >= n",
+                               arg=len(dc), timeout=15_000)
+    except PageTimeout:
+        pass
+    modes = page.evaluate("[...document.querySelectorAll('.joint-table tbody tr')].map(r => "
+                          "[r.cells[0].innerText.trim(), r.cells[2].innerText.trim()])")
+    assert {n: m for n, m in modes if n in dc} == {n: "position" for n in dc}, modes
+    # Under the held object's weight a position loop yields a few encoder counts at first
+    # (thumb_pip: 6.7 mrad a count), then stands still; a trial that went on (release, the way
+    # back to the start pose: index_mcp 0.38 rad for this grasp) or a limp joint moves much farther.
     q0, f0 = st["q"], st["telemetry_frames"]
-    later = server.wait(lambda s: s["telemetry_frames"] >= f0 + 250, what="telemetry after the stop")
-    moved = {n: abs(later["q"][n] - q0[n]) for n in q0}
-    assert max(moved.values()) < 0.05, moved                   # held where the stop found them
+    settled = server.wait(lambda s: s["telemetry_frames"] >= f0 + 1000, what="telemetry after the stop")
+    later = server.wait(lambda s: s["telemetry_frames"] >= settled["telemetry_frames"] + 500, what="more telemetry")
+    table = _text(page, ".joint-table")
+    yielded = {n: round(abs(settled["q"][n] - q0[n]), 4) for n in q0}
+    assert max(yielded.values()) < 0.15, (yielded, table)
+    still = {n: round(abs(later["q"][n] - settled["q"][n]), 4) for n in q0}
+    assert max(still.values()) < 0.0075, (still, table)         # held: under a count of the coarsest encoder
     assert not later["busy"]
 
 
