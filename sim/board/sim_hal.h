@@ -41,7 +41,7 @@ struct LinkNoise {
   double p_duplicate = 0;  // per byte: delivered twice
 };
 
-class SimHal : public Hal {
+class SimHal final : public Hal {  // final: owned and deleted as itself (SimBoard)
  public:
   static const uint16_t kRxBuffer = SYNHAND_UART_RX_SIZE;  // the AVR build's rings (boards/mcu.h)
   static const uint16_t kTxBuffer = SYNHAND_UART_TX_SIZE;

@@ -13,7 +13,11 @@
 #define SYNHAND_ALWAYS_INLINE inline __attribute__((always_inline))
 #define SYNHAND_FLATTEN __attribute__((flatten))
 #define SYNHAND_NOINLINE __attribute__((noinline))
+#if defined(__clang__)  // GCC's per-function optimisation options; clang (the fuzz build) has none
+#define SYNHAND_NO_LOOP_OPT
+#else
 #define SYNHAND_NO_LOOP_OPT __attribute__((optimize("no-tree-loop-optimize")))
+#endif
 #else
 #define SYNHAND_ALWAYS_INLINE inline
 #define SYNHAND_FLATTEN
