@@ -149,3 +149,36 @@ def test_synhand_sim_serves_real_serial_ports(tmp_path):
     finally:
         p.terminate()
         assert p.wait(timeout=5) == 0
+
+
+def test_after_a_reset_on_reconnect_the_boards_clock_is_synced_again(sim_url, sim_of):
+    """A board that comes back reset restarts its clock: telemetry placed on the host's clock with
+    the sync from before (a recording's `t`) would land far in the past."""
+    url = sim_url()
+    arrivals = []
+
+    def on(f):
+        if not isinstance(f, dict) and f.name == "telemetry":
+            arrivals.append((time.monotonic(), f.fields["board_time_us"]))
+
+    with Board(url) as b:
+        b.time_sync()
+        b.subscribe(on)
+        b.set_telemetry(100)
+        time.sleep(0.5)
+        before = [t - b.board_to_host_s(us) for t, us in arrivals[-20:]]
+        assert max(abs(x) for x in before) < 0.05, before
+        events = []
+        b.subscribe(lambda f: events.append(f) if isinstance(f, dict) else None)
+        sim_of(url).vanish("fingers", 0.5)
+        assert b.wait_connected(5.0)
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and not any(e.get("link") == "restored" for e in events):
+            time.sleep(0.05)
+        assert any(e.get("link") == "restored" for e in events)
+        n = len(arrivals)
+        time.sleep(0.5)
+        after = [t - b.board_to_host_s(us) for t, us in arrivals[n:]]
+        assert len(after) > 10
+        # Arrival minus the frame's own time on the host clock: a frame's transit, never seconds.
+        assert max(abs(x) for x in after) < 0.05, (min(after), max(after))

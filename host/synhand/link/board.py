@@ -612,6 +612,9 @@ class Board:
         log.warning("%s: link lost: %s", self.port, err)
         self._connected.clear()
         self._last_stream_seq.clear()
+        # A board that comes back has restarted its clock (a Mega resets when its port opens): the
+        # old sync would put its samples seconds in the past. None until _after_reconnect syncs.
+        self.clock_sync = None
         self._last_tx = 0.0  # the silence of an unplugged board is not the host's
         try:
             if self._ser is not None:
@@ -638,6 +641,10 @@ class Board:
             self.info = self.handshake()
             if self.heartbeat_s == AUTO:
                 self._follow_link_timeout()
+            try:
+                self.time_sync()
+            except (BoardNack, BoardTimeout, BoardGone) as e:  # said; its samples go on the host's clock on arrival
+                log.warning("%s: no time sync after reconnect: %s", self.port, e)
             self._restore_session()  # and the torque model  # the same session id: retransmissions are still recognised
             self._publish({"link": "restored", "port": self.port, "t": time.time()})
         except Exception as e:
