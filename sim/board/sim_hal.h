@@ -52,6 +52,9 @@ class SimHal final : public Hal {  // final: owned and deleted as itself (SimBoa
 
   // ---- driven by the simulation ----
   void set_time_us(uint64_t t) { now_us_ = t; }
+  // A reset restarts the board's clock from 0, as a Mega's millis()/micros() do (the world's
+  // time goes on).
+  void restart_clock() { clock_zero_us_ = now_us_; }
   void start_io_at(uint64_t t) { last_io_us_ = t; }
   void advance_io(uint64_t now_us);  // moves UART bytes and finishes EEPROM writes up to now
   void host_write(const uint8_t* p, size_t n);  // bytes from the host, queued for the line
@@ -78,7 +81,7 @@ class SimHal final : public Hal {  // final: owned and deleted as itself (SimBoa
   size_t tap_read_accepted(uint8_t* p, size_t max) { return drain(tap_accepted_, p, max); }
 
   // ---- Hal ----
-  uint32_t micros() override { return static_cast<uint32_t>(now_us_); }
+  uint32_t micros() override { return static_cast<uint32_t>(now_us_ - clock_zero_us_); }
   int16_t serial_read() override { return rx_.pop(); }
   uint16_t serial_write(const uint8_t* data, uint16_t n) override;
   uint16_t serial_tx_free() override { return tx_.free(); }
@@ -109,6 +112,7 @@ class SimHal final : public Hal {  // final: owned and deleted as itself (SimBoa
   BoardPlant& plant_;
   bool has_accel_;
   uint64_t now_us_ = 0;
+  uint64_t clock_zero_us_ = 0;  // the world's time at the last reset
   uint64_t last_io_us_ = 0;
   double rx_credit_ = 0, tx_credit_ = 0;  // byte times available on each direction of the line
   bool enabled_[4] = {false, false, false, false};

@@ -37,6 +37,7 @@ SimBoard* SimWorld::board(uint8_t role) {
 void SimWorld::boot(SimBoard& b, uint8_t cause) {
   b.hal->on_reset(cause);
   b.hal->set_time_us(t_us_);
+  b.hal->restart_clock();
   b.hal->start_io_at(t_us_);
   b.hal->watchdog_kick();
   b.fw.reset(new Firmware(*b.hal, b.info));
