@@ -205,6 +205,14 @@ class Hand:
                 b.set_telemetry(self.telemetry_hz)
         return self
 
+    def time_sync(self) -> None:
+        """Syncs every board's clock to the host's afresh. A recording starts with one: a board's
+        clock drifts from the host's (a Mega's ceramic resonator by up to 0.5 %, 18 s an hour; a
+        simulator that falls behind real time on a busy machine), and a recording places its
+        samples through the last sync."""
+        for b in self.boards.values():
+            b.time_sync()
+
     def close(self) -> None:
         for b in self.boards.values():
             try:
@@ -283,6 +291,7 @@ class Hand:
         its text the reason) when the block raises."""
         from synhand.trial.recorder import Layout, Recorder
 
+        self.time_sync()
         rec = Recorder(folder, {"boards": {r: b.info.as_dict() for r, b in self.boards.items()}, **(meta or {})},
                        Layout(self.model))
         for role, b in self.boards.items():

@@ -64,3 +64,23 @@ def test_values_are_checked_before_anything_is_sent(sim_url):
         h.check_joint_torques({"index_mcp": 5.0})
     j = h.model.joint("index_mcp")
     assert h.check_joint_torques({"index_mcp": 1.0})["index_mcp"] == pytest.approx(1.0 / (j.ratio * j.efficiency))
+
+
+def test_a_recording_starts_with_a_fresh_clock_sync(hand, tmp_path):
+    """A board's clock drifts from the host's (a Mega's resonator by up to 0.5 %); a recording
+    places its samples through the last sync, so it starts with a new one."""
+    import pandas as pd
+
+    for b in hand.boards.values():  # as if each board's clock had lost 0.3 s since the open's sync
+        host_us, board_us = b.clock_sync
+        b.clock_sync = (host_us - 300_000, board_us)
+    with hand.record(tmp_path / "rec") as rec:
+        time.sleep(0.4)
+        rec.event("host", "note", "mark", "")
+    rows = pd.read_csv(tmp_path / "rec" / "joints.csv")
+    events = pd.read_csv(tmp_path / "rec" / "events.csv")
+    mark = float(events[events["name"] == "mark"]["t"].iloc[0])
+    for board, r in rows.groupby("board"):
+        # Frames arrive after the recording starts and before the mark (+ a frame's transit).
+        assert r["t"].min() > -0.02, (board, r["t"].min())
+        assert abs(r["t"][r["t"] <= mark + 0.02].max() - mark) < 0.05, board

@@ -13,8 +13,8 @@
     truth.json    simulated trials only: the simulator's ground truth, for validating analysis
 
 `t` is seconds on the host's monotonic clock since the recording started; board samples are
-placed on it through each board's time sync (Board.board_to_host_s: synced at open and after
-every reconnect; a sample without a sync is stamped on arrival).
+placed on it through each board's time sync (Board.board_to_host_s: synced at open, when a
+recording starts and after every reconnect; a sample without a sync is stamped on arrival).
 
 Crash safety: rows are flushed every `flush_s` (0.1 s), and meta.json is rewritten on every
 phase and every second (`updated`, `pid`, `host`), so a killed process leaves readable CSVs and a

@@ -300,6 +300,7 @@ class TrialRunner:
                 "q_start": [round(float(x), 5) for x in target.q_start],
                 "q_open": [round(float(x), 5) for x in q_open],
                 "waypoints": len(wps)}
+        self.hand.time_sync()  # the recording's clock: the boards' drift since the last sync left behind
         try:
             rec = Recorder(folder, meta, layout)
         except OSError as e:  # nothing has moved yet
