@@ -50,6 +50,8 @@ TORQUE_MODEL_PARAMS = ("torque_i0", "torque_k")  # the board's eq 5.5, as its co
 
 STREAMS = tuple(m.name for m in g.MESSAGES.values() if m.dir == "stream")
 AUTO = "auto"
+CLOCK_RATE_SPAN_S = 10.0   # two time syncs this far apart give the board clock's rate...
+CLOCK_MAX_SKEW = 0.01      # ...believed within 1 % of the host's (a Mega's resonator: 0.5 %)
 
 
 def _realtime_priority() -> bool:
@@ -195,8 +197,13 @@ class Board:
         self.session: SessionInfo | None = None
         self.counters = LinkCounters()
         # (host monotonic µs, board µs) at the last time sync: the board's 32-bit clock maps to
-        # the host's as host = host_sync + (board - board_sync) mod 2^32 (signed), for ±35 min.
+        # the host's as host = host_sync + rate * ((board - board_sync) mod 2^32, signed), for
+        # ±35 min. rate: host µs per board µs, from the first sync since the board's clock last
+        # started to the latest (a Mega's ceramic resonator is off by up to 0.5 %); 1 until
+        # two syncs lie CLOCK_RATE_SPAN_S apart. A reset keeps it: the resonator is the same.
         self.clock_sync: tuple[float, int] | None = None
+        self.clock_rate = 1.0
+        self._clock_first: tuple[float, int] | None = None
         self.latest: dict[str, Frame] = {}
         # The board's eq 5.5 (torque_i0 A, torque_k A/(N·m)), read from it: telemetry carries the
         # current, and the motor torque estimate is computed here (_add_torque).
@@ -443,8 +450,22 @@ class Board:
             rtt = t1 - t0
             if best is None or rtt < best[0]:
                 best = (rtt, (t0 + rtt / 2.0, r["board_time_us"]))
-        self.clock_sync = best[1]
+        self._add_clock_sync(*best[1])
         return best[0] / 1e6
+
+    def _add_clock_sync(self, host_us: float, board_us: int) -> None:
+        first = self._clock_first
+        if first is None:
+            self._clock_first = (host_us, board_us)
+        else:
+            dh = host_us - first[0]
+            db = (board_us - first[1]) & 0xFFFFFFFF
+            db += round((dh - db) / 2**32) * 2**32  # the board clock's wraps, from the host's span
+            if db <= 0 or abs(dh / db - 1.0) > CLOCK_MAX_SKEW:
+                self._clock_first = (host_us, board_us)  # no resonator: the clock restarted unseen
+            elif dh >= CLOCK_RATE_SPAN_S * 1e6:
+                self.clock_rate = dh / db
+        self.clock_sync = (host_us, board_us)
 
     def board_to_host_s(self, board_us: int) -> float | None:
         """A board timestamp on the host's monotonic clock (s), or None before a time sync."""
@@ -454,7 +475,7 @@ class Board:
         d = (board_us - board_sync) & 0xFFFFFFFF
         if d >= 1 << 31:
             d -= 1 << 32
-        return (host_sync + d) / 1e6
+        return (host_sync + self.clock_rate * d) / 1e6
 
     def set_telemetry(self, rate_hz: int) -> None:
         self.command("set_telemetry", rate_hz=int(rate_hz))
@@ -614,7 +635,7 @@ class Board:
         self._last_stream_seq.clear()
         # A board that comes back has restarted its clock (a Mega resets when its port opens): the
         # old sync would put its samples seconds in the past. None until _after_reconnect syncs.
-        self.clock_sync = None
+        self.clock_sync = self._clock_first = None
         self._last_tx = 0.0  # the silence of an unplugged board is not the host's
         try:
             if self._ser is not None:

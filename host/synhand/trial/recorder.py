@@ -199,8 +199,11 @@ class Recorder:
 
     # ------------------------------------------------------------------ sources
     def add_clock(self, board: str, client) -> None:
-        """Board samples of `board` are placed on the host clock through client.board_to_host_s."""
+        """Board samples of `board` are placed on the host clock through client.board_to_host_s;
+        meta.json keeps the clock rate they were placed with (host µs per board µs)."""
         self._clocks[board] = client
+        with self._meta_lock:
+            self.meta.setdefault("clock_rate", {})[board] = round(float(getattr(client, "clock_rate", 1.0)), 9)
 
     def now(self) -> float:
         return time.monotonic() - self.t0
