@@ -77,6 +77,9 @@ def test_a_recording_starts_with_a_fresh_clock_sync(hand, tmp_path):
     with hand.record(tmp_path / "rec") as rec:
         time.sleep(0.4)
         rec.event("host", "note", "mark", "")
+    # meta.json says with what rate each board's samples were placed (docs/cli.md).
+    meta = json.loads((tmp_path / "rec" / "meta.json").read_text())
+    assert meta["clock_rate"] == {r: pytest.approx(b.clock_rate, abs=1e-9) for r, b in hand.boards.items()}
     rows = pd.read_csv(tmp_path / "rec" / "joints.csv")
     events = pd.read_csv(tmp_path / "rec" / "events.csv")
     mark = float(events[events["name"] == "mark"]["t"].iloc[0])

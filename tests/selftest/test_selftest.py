@@ -7,7 +7,7 @@ import json
 import pytest
 
 from synhand.protocol import generated as g
-from synhand.selftest import Operator, SelfTestOptions, run_selftest
+from synhand.selftest import JointLimits, Operator, SelfTestOptions, run_selftest
 from synhand.selftest import hints
 
 
@@ -35,15 +35,16 @@ def test_a_healthy_hand_passes(hand_on, sim_url, board_sim, request, tmp_path):
     assert {f.measured["direction"] for f in moves} == {"+", "-"}
     # Small moves, each inside the joint's limits. A push the host ended late (a loaded machine:
     # the joint is driven until the drive-off lands) goes farther, and the self-test says so.
+    lim = JointLimits()
     late = {f.subject for f in report.findings if f.check == "link.stop_latency"}
-    assert all(f.measured["stop_latency_s"] > 0.03 for f in report.findings if f.check == "link.stop_latency")
+    assert all(f.measured["stop_latency_s"] > lim.stop_latency_s for f in report.findings if f.check == "link.stop_latency")
     big = [f.line() for f in moves if not 0 < f.measured["moved_after_coast_rad"] < 0.2 and f.subject not in late]
     assert not big, big                                                           # small moves
     out = [f.line() for f in moves if not f.measured["limits_rad"][0] <= f.measured["end_rad"] <= f.measured["limits_rad"][1]]
     assert not out, out
     # The sense rose on every joint (in its two pushes: a short one can end before the filtered
     # current has risen, joints.py's judge).
-    flat = [n for n in dc if max(f.measured["max_current_a"] for f in moves if f.subject == n) <= 0.05]
+    flat = [n for n in dc if max(f.measured["max_current_a"] for f in moves if f.subject == n) <= lim.dead_sense_a]
     assert not flat, flat                                                         # the sense rose
     assert sorted(f.subject for f in by_check(report, "joint.at_rest")) == sorted(dc)
     if simulated:

@@ -277,10 +277,10 @@ class JointTester:
         if d.trace:
             d.rolled_rad = sign * (self._q(d.trace[-1], ch) - d.q0_rad)
             d.new_faults |= d.trace[-1]["faults"] & ~faults0
-            off = [x["board_time_us"] for x in d.trace if (x["modes"] >> (2 * ch)) & 3 != g.Mode.TORQUE
-                   and stop_us is not None and 0 < ((x["board_time_us"] - stop_us) & 0xFFFFFFFF) < 0x80000000]
-            if off:
-                d.stop_latency_s = ((off[0] - stop_us) & 0xFFFFFFFF) / 1e6
+            if stop_us is not None:  # the first frame after the deciding one with the drive off
+                after = [(x["board_time_us"] - stop_us) & 0xFFFFFFFF for x in d.trace
+                         if (x["modes"] >> (2 * ch)) & 3 != g.Mode.TORQUE]
+                d.stop_latency_s = min((us for us in after if 0 < us < 1 << 31), default=0) / 1e6
         d.speed_ratio = self._speed_ratio(j, d)
         return d
 

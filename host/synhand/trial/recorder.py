@@ -203,7 +203,7 @@ class Recorder:
         meta.json keeps the clock rate they were placed with (host µs per board µs)."""
         self._clocks[board] = client
         with self._meta_lock:
-            self.meta.setdefault("clock_rate", {})[board] = round(float(getattr(client, "clock_rate", 1.0)), 9)
+            self.meta.setdefault("clock_rate", {})[board] = round(float(client.clock_rate), 9)
 
     def now(self) -> float:
         return time.monotonic() - self.t0
